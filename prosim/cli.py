@@ -1,0 +1,89 @@
+"""`prosim ...`: thin commands over the public API."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .errors import ProsimError
+
+
+def _params(pairs):
+    """['a=1', 'b=x'] -> {'a': 1, 'b': 'x'} (numbers and booleans parsed)."""
+    out = {}
+    for pair in pairs or []:
+        if "=" not in pair:
+            raise ProsimError(f"scene parameter {pair!r} must look like name=value")
+        key, value = pair.split("=", 1)
+        for cast in (int, float):
+            try:
+                value = cast(value)
+                break
+            except ValueError:
+                pass
+        else:
+            value = {"true": True, "false": False}.get(value.lower(), value)
+        out[key] = value
+    return out
+
+
+def cmd_scenes(args):
+    from .scene.loader import available_scenes, describe
+    for name, path in available_scenes().items():
+        print(f"{name:18s} {describe(path)}")
+
+
+def _load(args):
+    from . import load_scene, make_patches
+    scene = load_scene(args.scene, **_params(args.param))
+    return scene, make_patches(scene, max_edge=args.patch_size)
+
+
+def cmd_info(args):
+    from .report import scene_summary
+    scene, patches = _load(args)
+    print(scene_summary(scene, patches))
+
+
+def cmd_preview(args):
+    from .render.preview import preview
+    scene, patches = _load(args)
+    preview(patches, scene.camera, args.output, size=(args.width, args.height))
+    print(f"wrote {args.output} ({patches.n} patches)")
+
+
+def cmd_bench(args):
+    from .bench import run
+    run(args.what, quick=args.quick)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="prosim", description="The radiosity method: PROSIM.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("scenes", help="list the scenes, one line each").set_defaults(func=cmd_scenes)
+    for name, func, text in (("info", cmd_info, "patches by material, area, power, mesh quality"),
+                             ("preview", cmd_preview, "flat-shaded picture of where things are")):
+        p = sub.add_parser(name, help=text)
+        p.add_argument("scene", nargs="?", default="room", help="scene name or .py/.toml file")
+        p.add_argument("--patch-size", type=float, default=None, help="target patch edge length")
+        p.add_argument("-p", "--param", action="append", metavar="NAME=VALUE",
+                       help="scene parameter (repeatable)")
+        p.set_defaults(func=func)
+        if name == "preview":
+            p.add_argument("-o", "--output", default="preview.png")
+            p.add_argument("--width", type=int, default=800)
+            p.add_argument("--height", type=int, default=600)
+    b = sub.add_parser("bench", help="benchmarks that print figures")
+    b.add_argument("what", choices=["scenes"])
+    b.add_argument("--quick", action="store_true", help="fewer repeats")
+    b.set_defaults(func=cmd_bench)
+    args = parser.parse_args(argv)
+    try:
+        args.func(args)
+    except ProsimError as exc:
+        print(f"prosim: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

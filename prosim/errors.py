@@ -1,0 +1,21 @@
+"""Errors PROSIM raises for bad input: each names the object, the value and the fix."""
+
+
+class ProsimError(Exception):
+    """Base class of every error PROSIM raises on purpose."""
+
+
+class MaterialError(ProsimError, ValueError):
+    """A material value is out of its physical range."""
+
+
+class SceneError(ProsimError, ValueError):
+    """A scene cannot be built: bad script, bad solid, open environment, no emitter, ..."""
+
+
+class SceneFileError(SceneError):
+    """A plain-text (TOML) scene file is malformed; the message starts with ``file:line``."""
+
+
+class MeshError(ProsimError, ValueError):
+    """Patches cannot be made: degenerate polygons, an open patch mesh, bad parameters."""

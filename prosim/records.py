@@ -1,0 +1,413 @@
+"""The records that flow between stages: Camera, Scene, Patches (frozen, arrays read-only).
+
+Shapes follow trimesh's docstring style: ``vertices : (v, 3) float``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .errors import MeshError, SceneError
+from .materials import Material
+
+
+def _frozen(array, dtype) -> np.ndarray:
+    out = np.array(array, dtype=dtype)  # a copy: callers keep their arrays writable
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera: where it is, where it looks, which way is up, vertical field of view."""
+
+    eye: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    fov: float = 50.0
+
+    def __post_init__(self):
+        for name in ("eye", "target", "up"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != (3,) or not np.all(np.isfinite(value)):
+                raise SceneError(f"camera {name} must be three finite numbers, got {getattr(self, name)!r}")
+            object.__setattr__(self, name, tuple(float(v) for v in value))
+        if np.allclose(self.eye, self.target):
+            raise SceneError(f"camera eye and target are the same point {self.eye}; move the eye back")
+        if not 1.0 <= float(self.fov) <= 170.0:
+            raise SceneError(f"camera fov is {self.fov} degrees; use a value in [1, 170]")
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A closed environment as a triangulated surface, every triangle tagged.
+
+    The surface bounds the air: normals point into the air (inward on the enclosure,
+    outward on the objects in it). Planar B-rep faces are triangulated exactly; curved ones
+    are faceted to ``tolerance``.
+
+    Attributes
+    ----------
+    name : str
+    vertices : (v, 3) float
+    triangles : (t, 3) int
+        Counter-clockwise seen from the air side.
+    triangle_material : (t,) int
+        Index into ``materials``.
+    triangle_face : (t,) int
+        Source B-rep face id, index into ``face_solid``.
+    face_solid : (f,) int
+        For every B-rep face, the index of the named solid (``solid_names``) it belongs to.
+    solid_names : tuple of str
+        Names of the primitive solids, in the order their faces were numbered.
+    materials : tuple of Material
+    camera : Camera
+    tolerance : float
+        Chordal tolerance the curved surfaces were faceted to (scene units).
+    source : str
+        Where the scene came from (script path, TOML path or 'procedural').
+    parameters : mapping
+        The parameters the scene was built with.
+    """
+
+    name: str
+    vertices: np.ndarray
+    triangles: np.ndarray
+    triangle_material: np.ndarray
+    triangle_face: np.ndarray
+    face_solid: np.ndarray
+    solid_names: tuple[str, ...]
+    materials: tuple[Material, ...]
+    camera: Camera
+    tolerance: float
+    source: str = "procedural"
+    parameters: Mapping = field(default_factory=dict)
+
+    def __post_init__(self):
+        for name, dtype in (("vertices", float), ("triangles", np.int64),
+                            ("triangle_material", np.int64), ("triangle_face", np.int64),
+                            ("face_solid", np.int64)):
+            object.__setattr__(self, name, _frozen(getattr(self, name), dtype))
+        object.__setattr__(self, "materials", tuple(self.materials))
+        object.__setattr__(self, "solid_names", tuple(self.solid_names))
+
+    @property
+    def triangle_areas(self) -> np.ndarray:
+        """(t,) float: area of every triangle."""
+        v = self.vertices[self.triangles]
+        return 0.5 * np.linalg.norm(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), axis=1)
+
+    @property
+    def bounds(self) -> np.ndarray:
+        """(2, 3) float: axis-aligned bounding box."""
+        return np.array([self.vertices.min(axis=0), self.vertices.max(axis=0)])
+
+    def material_index(self, name: str) -> int:
+        for i, m in enumerate(self.materials):
+            if m.name == name:
+                return i
+        raise KeyError(f"scene {self.name!r} has no material {name!r}; it has "
+                       f"{', '.join(m.name for m in self.materials)}")
+
+
+@dataclass(frozen=True)
+class Patches:
+    """Planar patches (triangles and quads) covering a closed environment.
+
+    Attributes
+    ----------
+    vertices : (v, 3) float
+        Shared by neighbouring patches.
+    corners : (n, 4) int
+        Vertex indices, counter-clockwise seen from the side ``normals`` point to;
+        the 4th is -1 for a triangle.
+    normals : (n, 3) float
+        Unit normals (into the air).
+    areas : (n,) float
+    centroids : (n, 3) float
+        Area centroids.
+    material : (n,) int
+        Index into ``materials``.
+    source_face : (n,) int
+        B-rep face of the scene the patch lies on (-1 when built from plain polygons).
+    region : (n,) int
+        Planar region (coplanar, connected, one material) the patch belongs to.
+    materials : tuple of Material
+    name : str
+        Name of the scene the patches were made from.
+    """
+
+    vertices: np.ndarray
+    corners: np.ndarray
+    normals: np.ndarray
+    areas: np.ndarray
+    centroids: np.ndarray
+    material: np.ndarray
+    source_face: np.ndarray
+    region: np.ndarray
+    materials: tuple[Material, ...]
+    name: str = "patches"
+
+    def __post_init__(self):
+        for name, dtype in (("vertices", float), ("corners", np.int64), ("normals", float),
+                            ("areas", float), ("centroids", float), ("material", np.int64),
+                            ("source_face", np.int64), ("region", np.int64)):
+            object.__setattr__(self, name, _frozen(getattr(self, name), dtype))
+        object.__setattr__(self, "materials", tuple(self.materials))
+
+    # ---- construction -------------------------------------------------------------
+    @classmethod
+    def from_corners(cls, vertices, corners, material, materials, source_face=None,
+                     region=None, name="patches") -> "Patches":
+        """Build patches from shared vertices and corner indices, deriving the geometry.
+
+        Parameters
+        ----------
+        vertices : (v, 3) float
+        corners : (n, 4) int, -1 in the last column for triangles
+        material : (n,) int
+        materials : sequence of Material
+        source_face, region : (n,) int, optional
+        """
+        vertices = np.asarray(vertices, dtype=float)
+        corners = np.asarray(corners, dtype=np.int64)
+        n = len(corners)
+        normals, areas, centroids = polygon_geometry(vertices, corners)
+        bad = np.flatnonzero(areas <= 1e-14 * max(1.0, np.ptp(vertices, axis=0).max()) ** 2)
+        if bad.size:
+            i = int(bad[0])
+            raise MeshError(f"patch {i} has zero area (corners {vertices[corners[i][corners[i] >= 0]].tolist()}); "
+                            "remove degenerate polygons")
+        return cls(vertices=vertices, corners=corners, normals=normals, areas=areas,
+                   centroids=centroids, material=np.asarray(material),
+                   source_face=np.full(n, -1) if source_face is None else source_face,
+                   region=np.arange(n) if region is None else region,
+                   materials=tuple(materials), name=name)
+
+    @classmethod
+    def from_polygons(cls, polygons: Sequence, materials, name="polygons",
+                      planarity_tolerance: float = 1e-9) -> "Patches":
+        """One patch per planar polygon; vertices at the same place are shared.
+
+        Parameters
+        ----------
+        polygons : sequence of (k, 3) float, k = 3 or 4
+            Counter-clockwise seen from the side the normal points to.
+        materials : Material or sequence of Material (one per polygon)
+        planarity_tolerance : float
+            Largest distance of a quad's corner from its best-fit plane, relative to its size.
+        """
+        if isinstance(materials, Material):
+            materials = [materials] * len(polygons)
+        materials = list(materials)
+        if len(materials) != len(polygons):
+            raise MeshError(f"from_polygons got {len(polygons)} polygons but {len(materials)} "
+                            "materials; give one material per polygon, or a single one for all")
+        if not polygons:
+            raise MeshError("from_polygons got no polygons")
+        unique: list[Material] = []
+        material_index = []
+        for m in materials:
+            if not isinstance(m, Material):
+                raise MeshError(f"from_polygons: {m!r} is not a prosim.Material")
+            if m not in unique:
+                unique.append(m)
+            material_index.append(unique.index(m))
+        points, corners = [], []
+        for i, polygon in enumerate(polygons):
+            p = np.asarray(polygon, dtype=float)
+            if p.ndim != 2 or p.shape[1] != 3 or len(p) not in (3, 4):
+                raise MeshError(f"polygon {i} has shape {p.shape}; give a (3, 3) triangle or "
+                                "(4, 3) quad (split larger polygons first)")
+            if not np.all(np.isfinite(p)):
+                raise MeshError(f"polygon {i} has non-finite coordinates {p.tolist()}")
+            if len(p) == 4:
+                centre = p.mean(axis=0)
+                normal = np.cross(p[2] - p[0], p[3] - p[1])
+                size = np.ptp(p, axis=0).max()
+                if np.linalg.norm(normal) > 0:
+                    off = np.abs((p - centre) @ (normal / np.linalg.norm(normal))).max()
+                    if off > planarity_tolerance * size:
+                        raise MeshError(f"polygon {i} is not planar: a corner is {off:.3g} off "
+                                        "its plane; split it into two triangles")
+            start = sum(len(q) for q in points)
+            points.append(p)
+            corners.append(list(range(start, start + len(p))) + [-1] * (4 - len(p)))
+        allpoints = np.concatenate(points)
+        vertices, inverse = merge_close_points(allpoints)
+        corners = np.array(corners)
+        corners = np.where(corners >= 0, inverse[np.maximum(corners, 0)], -1)
+        return cls.from_corners(vertices, corners, material_index, unique, name=name)
+
+    # ---- derived quantities ----------------------------------------------------------
+    @property
+    def n(self) -> int:
+        return len(self.corners)
+
+    def __len__(self) -> int:
+        return len(self.corners)
+
+    @property
+    def is_quad(self) -> np.ndarray:
+        """(n,) bool"""
+        return self.corners[:, 3] >= 0
+
+    def _per_patch(self, attribute: str) -> np.ndarray:
+        table = np.array([getattr(m, attribute) for m in self.materials], dtype=float)
+        return table[self.material]
+
+    @property
+    def reflectance(self) -> np.ndarray:
+        """(n, 3) float"""
+        return self._per_patch("reflectance")
+
+    @property
+    def emission(self) -> np.ndarray:
+        """(n, 3) float"""
+        return self._per_patch("emission")
+
+    @property
+    def transmittance(self) -> np.ndarray:
+        """(n, 3) float"""
+        return self._per_patch("transmittance")
+
+    def edges(self) -> np.ndarray:
+        """(e, 2) int: every directed patch edge (a, b), in patch order."""
+        c = self.corners
+        nxt = np.where(np.roll(c, -1, axis=1) >= 0, np.roll(c, -1, axis=1), c[:, :1])
+        # for triangles the 3rd corner wraps to the 1st; the 4th "edge" is dropped
+        nxt[~self.is_quad, 2] = c[~self.is_quad, 0]
+        edges = np.stack([c, nxt], axis=-1)
+        keep = c >= 0
+        return edges[keep]
+
+    def vertex_patches(self) -> tuple[np.ndarray, np.ndarray]:
+        """Vertex-to-patch adjacency in CSR form.
+
+        Returns
+        -------
+        offsets : (v + 1,) int
+        patches : (offsets[-1],) int
+            ``patches[offsets[k]:offsets[k + 1]]`` are the patches that use vertex k.
+        """
+        patch_of = np.repeat(np.arange(self.n), 4)
+        flat = self.corners.ravel()
+        keep = flat >= 0
+        flat, patch_of = flat[keep], patch_of[keep]
+        order = np.argsort(flat, kind="stable")
+        counts = np.bincount(flat, minlength=len(self.vertices))
+        offsets = np.concatenate([[0], np.cumsum(counts)])
+        return offsets, patch_of[order]
+
+    def open_edges(self) -> np.ndarray:
+        """(k, 2) int: edges not matched by exactly one opposite edge of another patch."""
+        edges = self.edges()
+        key = np.sort(edges, axis=1)
+        uniq, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        inverse = inverse.ravel()
+        forward = np.zeros(len(uniq), int)
+        np.add.at(forward, inverse, (edges[:, 0] < edges[:, 1]).astype(int))
+        ok = (counts == 2) & (forward == 1)
+        return uniq[~ok]
+
+    def check_closed(self) -> None:
+        """Raise MeshError naming where the patch mesh is open (or has a non-manifold edge)."""
+        bad = self.open_edges()
+        if len(bad):
+            a, b = self.vertices[bad[0, 0]], self.vertices[bad[0, 1]]
+            raise MeshError(
+                f"{self.name}: the environment is not closed: {len(bad)} patch edges are not shared "
+                f"by exactly two patches, e.g. the edge from {np.round(a, 6).tolist()} to "
+                f"{np.round(b, 6).tolist()}; close the enclosure or remove the open surface")
+
+    @property
+    def is_closed(self) -> bool:
+        return len(self.open_edges()) == 0
+
+    def quality(self) -> dict:
+        """Mesh quality: min triangle angle (degrees), max quad aspect ratio, counts."""
+        from .patches.quality import mesh_quality
+        return mesh_quality(self)
+
+    # ---- conversions --------------------------------------------------------------
+    def triangulated(self) -> tuple[np.ndarray, np.ndarray]:
+        """(t, 3) int triangles (quads split along 0-2) and (t,) int patch index of each."""
+        c = self.corners
+        quad = self.is_quad
+        first = c[:, :3]
+        second = c[quad][:, [0, 2, 3]]
+        return (np.concatenate([first, second]),
+                np.concatenate([np.arange(self.n), np.flatnonzero(quad)]))
+
+    def to_trimesh(self):
+        """A trimesh.Trimesh (quads split in two); ``metadata['patch']`` maps faces to patches."""
+        import trimesh
+        triangles, patch = self.triangulated()
+        mesh = trimesh.Trimesh(self.vertices, triangles, process=False)
+        mesh.metadata["patch"] = patch
+        return mesh
+
+    def to_pyvista(self):
+        """A pyvista.PolyData with quads kept; cell data: material, region, area."""
+        try:
+            import pyvista as pv
+        except ImportError as exc:  # soft edge: rendering is an extra
+            raise ImportError("Patches.to_pyvista needs pyvista: pip install pyvista") from exc
+        sizes = np.where(self.is_quad, 4, 3)
+        cells = np.concatenate([np.concatenate([[s], row[:s]]) for s, row in zip(sizes, self.corners)])
+        mesh = pv.PolyData(np.asarray(self.vertices), faces=cells.astype(np.int64))
+        mesh.cell_data["material"] = np.asarray(self.material)
+        mesh.cell_data["region"] = np.asarray(self.region)
+        mesh.cell_data["area"] = np.asarray(self.areas)
+        return mesh
+
+
+def polygon_geometry(vertices: np.ndarray, corners: np.ndarray):
+    """Normals (n, 3), areas (n,) and area centroids (n, 3) of triangles / planar quads."""
+    a = vertices[corners[:, 0]]
+    b = vertices[corners[:, 1]]
+    c = vertices[corners[:, 2]]
+    quad = corners[:, 3] >= 0
+    d = np.where(quad[:, None], vertices[np.maximum(corners[:, 3], 0)], c)
+    n1 = 0.5 * np.cross(b - a, c - a)
+    n2 = 0.5 * np.cross(c - a, d - a)
+    area_vec = n1 + n2
+    areas = np.linalg.norm(area_vec, axis=1)
+    normals = area_vec / np.where(areas > 0, areas, 1.0)[:, None]
+    a1 = np.einsum("ij,ij->i", n1, normals)
+    a2 = np.einsum("ij,ij->i", n2, normals)
+    tot = np.where(a1 + a2 != 0, a1 + a2, 1.0)
+    centroids = ((a + b + c) / 3 * a1[:, None] + (a + c + d) / 3 * a2[:, None]) / tot[:, None]
+    return normals, areas, centroids
+
+
+def merge_close_points(points: np.ndarray, relative_tolerance: float = 1e-9):
+    """Merge points closer than ``relative_tolerance`` x the bounding-box size.
+
+    Returns
+    -------
+    unique : (u, 3) float
+    inverse : (p,) int, ``unique[inverse]`` ~ ``points``
+    """
+    from scipy.spatial import cKDTree
+
+    points = np.asarray(points, dtype=float)
+    scale = max(1.0, float(np.ptp(points, axis=0).max())) if len(points) else 1.0
+    pairs = cKDTree(points).query_pairs(relative_tolerance * scale, output_type="ndarray")
+    parent = np.arange(len(points))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i, j in pairs:
+        ri, rj = find(i), find(j)
+        if ri != rj:
+            parent[max(ri, rj)] = min(ri, rj)
+    roots = np.array([find(i) for i in range(len(points))])
+    keep, inverse = np.unique(roots, return_inverse=True)
+    return points[keep], inverse.ravel()

@@ -1,0 +1,9 @@
+"""CSG scripts -> Scene: materials, material-tagged build123d bodies, manifold booleans."""
+from ..materials import Material
+from ..records import Camera
+from .csg import Body, difference, intersection, pyramid, union
+from .environment import Environment
+from .loader import available_scenes, load_environment, load_scene
+
+__all__ = ["Material", "Camera", "Body", "union", "difference", "intersection", "pyramid",
+           "Environment", "load_scene", "load_environment", "available_scenes"]
