@@ -143,9 +143,8 @@ def find_regions(scene: Scene):
     # corners: boundary vertices where the direction or the pair of regions changes
     incident: dict[int, list[int]] = {}
     for h in boundary:
-        if half[h, 0] < half[h, 1] or True:
-            for vtx in half[h]:
-                incident.setdefault(int(vtx), []).append(int(h))
+        for vtx in half[h]:
+            incident.setdefault(int(vtx), []).append(int(h))
     corner = set()
     for vtx, hs in incident.items():
         # each undirected edge appears as two half-edges (one per region): keep one per edge
