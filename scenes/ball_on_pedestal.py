@@ -2,6 +2,8 @@
 
 The light is the wall behind the camera, so it is not visible in the default view.
 """
+import math
+
 from build123d import Axis, Box, Pos, Sphere
 
 from prosim.scene import Body, Camera, Environment, Material
@@ -18,7 +20,10 @@ def scene(size=3.0, radius=0.3, pedestal=0.9, tolerance=0.015):
     by_z, by_y = box.faces().sort_by(Axis.Z), box.faces().sort_by(Axis.Y)
     room = Body(box, WALLS, "room").paint(by_z[0], FLOOR).paint(by_y[0], LIGHT)
     stand = Body(Pos(0, 0, pedestal / 2) * Box(0.4, 0.4, pedestal), STONE, "pedestal")
-    sunk = 0.02  # the ball sits in a shallow seat: a circle of contact, not a single point
+    # the ball sits in a shallow seat: a circle of contact 30 degrees from its lowest point, not
+    # a single point (a tangent contact leaves slivers), and halfway between two of its rings
+    # of facets (a cut just past a ring leaves a thin strip that needs many patches)
+    sunk = radius * (1 - math.cos(math.radians(30)))
     ball = Body(Pos(0, 0, pedestal + radius - sunk) * Sphere(radius), BALL, "ball")
     return Environment(enclosure=room, objects=[stand, ball], tolerance=tolerance,
                        name="ball_on_pedestal",

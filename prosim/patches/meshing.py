@@ -17,6 +17,7 @@ import os
 import numpy as np
 
 from ..errors import MeshError
+from ..polygons import point_inside, signed_area
 from ..records import Patches, Scene
 from .regions import Chain, Region, find_regions
 
@@ -263,8 +264,8 @@ def _triangulate(region, chains, V, max_edge, min_angle, quads, allow_boundary_p
     uv = region.to_2d(points)
     for loop in region.loops:
         ring = region.to_2d(V[loop])
-        if _signed_area(ring) < 0:  # a hole: Triangle needs a point inside it
-            holes.append(_point_inside(region.to_2d(
+        if signed_area(ring) < 0:  # a hole: Triangle needs a point inside it
+            holes.append(point_inside(region.to_2d(
                 np.array([_position(k, chains, V) for k in _loop_points(region, chains, loop)]))))
     area = 0.45 * max_edge ** 2
     # Triangle cannot beat a corner of the region sharper than min_angle; asking it to only
@@ -317,22 +318,9 @@ def _min_corner_angle(region: Region, V) -> float:
     return smallest
 
 
-def _signed_area(ring):
-    x, y = ring[:, 0], ring[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-
-
 def _signed_area_many(tris):
     a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
     return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
-
-
-def _point_inside(ring):
-    """A point strictly inside a simple polygon (shapely's representative point)."""
-    from shapely.geometry import Polygon
-
-    p = Polygon(ring).buffer(0).representative_point()
-    return (p.x, p.y)
 
 
 def _quad_aspect(quads_uv):

@@ -1,8 +1,10 @@
 """build123d shapes to watertight triangle meshes, one B-rep face id per triangle.
 
-Planar faces come out with their exact outline (OpenCASCADE adds no points inside straight
-edges); curved faces are faceted so that no point of a facet is farther than the chordal
-``tolerance`` from the true surface (OpenCASCADE's linear deflection).
+Planar faces come out with their exact outline; curved faces are faceted so that no point of
+a facet is farther than the chordal ``tolerance`` from the true surface. Solids bounded by
+planes and full surfaces of revolution (every build123d primitive) get well-shaped facets
+from :mod:`prosim.scene.faceting`; any other solid is faceted by OpenCASCADE (linear
+deflection = tolerance), which meets the tolerance but may give thin facets.
 """
 from __future__ import annotations
 
@@ -10,10 +12,7 @@ import numpy as np
 
 from ..errors import SceneError
 from ..records import merge_close_points
-
-# Angular deflection (radians) that lets the chordal tolerance decide the faceting of large
-# curved faces while still keeping small ones from collapsing to a few facets.
-ANGULAR_DEFLECTION = 0.35
+from .faceting import ANGULAR_DEFLECTION, facet_solid
 
 
 def tessellate(shape, tolerance: float, name: str):
@@ -33,15 +32,28 @@ def tessellate(shape, tolerance: float, name: str):
     triangles : (t, 3) int, outward normals
     face : (t,) int, index of the B-rep face (in ``shape.faces()`` order)
     """
-    from OCP.BRep import BRep_Tool
-    from OCP.TopAbs import TopAbs_Orientation
-    from OCP.TopLoc import TopLoc_Location
-
     if getattr(shape, "wrapped", None) is None:
         raise SceneError(f"solid {name!r} is empty; give it a build123d solid such as Box(1, 1, 1)")
     faces = shape.faces()
     if not faces:
         raise SceneError(f"solid {name!r} has no faces; give it a build123d solid")
+    facets = facet_solid(shape, tolerance)
+    if facets is not None:
+        vertices, triangles, face_of = _drop_collapsed(*facets)
+        try:
+            check_watertight(vertices, triangles, name)
+            return vertices, triangles, face_of
+        except SceneError:
+            pass  # edges the two faceters see differently: let OpenCASCADE do the whole solid
+    return _occt_facets(shape, faces, tolerance, name)
+
+
+def _occt_facets(shape, faces, tolerance, name):
+    """OpenCASCADE's BRepMesh at linear deflection ``tolerance``."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_Orientation
+    from OCP.TopLoc import TopLoc_Location
+
     try:
         shape.mesh(tolerance, ANGULAR_DEFLECTION)
     except Exception as exc:  # OpenCASCADE reports failures as bare exceptions
@@ -64,14 +76,17 @@ def tessellate(shape, tolerance: float, name: str):
             face_of.append(k)
         offset += len(nodes)
     vertices, inverse = merge_close_points(np.array(points))
-    triangles = inverse[np.array(triangles)]
-    face_of = np.array(face_of)
-    # drop triangles that collapsed when coincident points merged
-    ok = (triangles[:, 0] != triangles[:, 1]) & (triangles[:, 1] != triangles[:, 2]) & \
-         (triangles[:, 2] != triangles[:, 0])
-    triangles, face_of = triangles[ok], face_of[ok]
+    vertices, triangles, face_of = _drop_collapsed(vertices, inverse[np.array(triangles)],
+                                                   np.array(face_of))
     check_watertight(vertices, triangles, name)
     return vertices, triangles, face_of
+
+
+def _drop_collapsed(vertices, triangles, face_of):
+    """Drop triangles that lost a corner when coincident points merged."""
+    ok = (triangles[:, 0] != triangles[:, 1]) & (triangles[:, 1] != triangles[:, 2]) & \
+         (triangles[:, 2] != triangles[:, 0])
+    return vertices, triangles[ok], face_of[ok]
 
 
 def check_watertight(vertices, triangles, name: str) -> None:

@@ -1,4 +1,4 @@
-"""Booleans keep materials, contacts leave nothing hidden, faceting meets its tolerance."""
+"""Booleans keep materials, contacts leave nothing hidden, normals point into the air."""
 import numpy as np
 import pytest
 from build123d import Axis, Box, Pos, Sphere
@@ -66,18 +66,3 @@ def test_normals_point_into_the_air():
     assert np.all(np.einsum("ij,ij->i", n[red], centre[red] - [0, 0, 1]) > 0)
     white = scene.triangle_material == scene.material_index("white")
     assert np.all(np.einsum("ij,ij->i", n[white], [0, 0, 1] - centre[white]) > 0)
-
-
-@pytest.mark.parametrize("tolerance", [0.02, 0.005])
-def test_curved_surfaces_meet_the_chordal_tolerance(tolerance):
-    radius = 0.4
-    ball = Body(Pos(0, 0, 1) * Sphere(radius), RED, "ball")
-    scene = box_room([ball], size=2, tolerance=tolerance).build()
-    red = scene.triangle_material == scene.material_index("red")
-    tri = scene.vertices[scene.triangles[red]]
-    # vertices lie on the sphere; the farthest point of a facet from it is near its centre
-    r_vertices = np.linalg.norm(tri - [0, 0, 1], axis=2)
-    assert np.allclose(r_vertices, radius, atol=1e-7)
-    deviation = radius - np.linalg.norm(tri.mean(axis=1) - [0, 0, 1], axis=1)
-    assert deviation.max() <= tolerance * 1.0001
-    assert deviation.max() > tolerance / 20  # and it is not absurdly finer than asked

@@ -7,8 +7,6 @@ from prosim.scene.loader import available_scenes
 from tests.helpers import area_of
 
 SCENES = sorted(available_scenes())
-# Scenes made only of planar primitives: the quality floors hold for every patch.
-PLANAR = ["angled_boxes", "cornell_box", "cube_in_cube", "furnace", "hollow_pyramid"]
 
 
 @pytest.mark.parametrize("name", SCENES)
@@ -22,10 +20,11 @@ def test_scene_loads_meshes_and_is_closed(name):
     assert q["max_quad_aspect"] <= 4.0
 
 
-@pytest.mark.parametrize("name", PLANAR)
-def test_planar_scenes_meet_the_quality_floor(name):
+@pytest.mark.parametrize("name", SCENES)
+def test_scenes_meet_the_quality_floor(name):
     q = make_patches(load_scene(name)).quality()
-    assert q["triangles"] == 0 or q["min_triangle_angle"] >= 20.0
+    # Triangle guarantees 20 degrees in exact arithmetic; allow for rounding
+    assert q["triangles"] == 0 or q["min_triangle_angle"] >= 20.0 - 1e-9
     assert q["max_quad_aspect"] <= 4.0
 
 

@@ -1,0 +1,435 @@
+"""Well-shaped facets for solids bounded by planes, cylinders, cones, spheres and tori.
+
+OpenCASCADE's mesher (the fallback in :mod:`prosim.scene.tessellate`) meets a chordal
+tolerance but not a shape criterion: it gives the two circles of a cone different numbers of
+points (a zig-zag of needles) and a sphere slivers at its poles. Those facets become patches,
+so here every curved face that is a full surface of revolution between two parallels is cut
+along its own parameter lines instead:
+
+* rings (parallels) at constant ``v``, each with points at evenly spaced ``u``. Two rings with
+  the same count bound planar trapezoids (a surface of revolution is symmetric about the
+  meridian plane halfway between two meridians), which become quad patches later;
+* on spheres and cones the count halves where the ring radius has halved, so the facets near
+  a pole or an apex keep their width instead of closing into needles. A band where the count
+  changes is cut into triangles by a "zipper" that walks both rings in order of ``u``;
+* planar faces take exactly the points of the curved faces that lie on their edges, and
+  a constrained Delaunay triangulation fills them (the outline is kept; meshing into
+  patches happens later, region by region).
+
+Chordal tolerance: no facet is farther than ``tolerance`` from the surface; doubly curved
+surfaces give half of it to each direction. The ``ANGULAR_DEFLECTION`` caps the angle one
+facet spans, as OpenCASCADE's angular deflection does.
+
+The one shape these facets cannot make well is the tip of a narrow cone: three facets meet
+there, and each has an angle of about 120 sin(half-angle) degrees at the tip (under 20 for
+half-angles under 10 degrees).
+
+A solid with any other face or edge kind (B-splines, ellipses from oblique cuts made by
+build123d's own booleans, trimmed curved faces) returns ``None`` and is left to OpenCASCADE.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..polygons import fill
+from ..records import merge_close_points
+
+ANGULAR_DEFLECTION = 0.35   # radians, the largest angle one facet may span
+TRANSITION_HEIGHT = 0.87    # height of a count-halving band, in segment lengths (equilateral)
+HALVING_KINDS = ("sphere", "cone")
+
+
+def facet_solid(shape, tolerance: float):
+    """Facet a closed solid made of planar and revolved faces, or return None.
+
+    Parameters
+    ----------
+    shape : build123d Shape
+    tolerance : float
+        Chordal tolerance in scene units.
+
+    Returns
+    -------
+    None, or (vertices (v, 3) float, triangles (t, 3) int, face (t,) int): triangles ordered
+    counter-clockwise seen from outside, ``face`` the index in ``shape.faces()``.
+    """
+    faces = shape.faces()
+    eps = 1e-8 * max(1.0, _size(shape))  # points closer than this to an edge lie on it
+    points: list[np.ndarray] = []     # blocks of (k, 3) points, concatenated at the end
+    triangles, face_of = [], []
+    offset = 0
+    curved_points = []                # (k, 3) grid points of every curved face
+    planar = []
+    for k, face in enumerate(faces):
+        kind = face.geom_type.name.lower()
+        if kind == "plane":
+            planar.append(k)
+            continue
+        grid = _revolved_face(face, kind, tolerance)
+        if grid is None:
+            return None
+        pts, tris = grid
+        points.append(pts)
+        triangles.append(tris + offset)
+        face_of.append(np.full(len(tris), k))
+        curved_points.append(pts)
+        offset += len(pts)
+    curved = np.concatenate(curved_points) if curved_points else np.zeros((0, 3))
+    for k in planar:
+        filled = _planar_face(faces[k], curved, eps)
+        if filled is None:
+            return None
+        pts, tris = filled
+        points.append(pts)
+        triangles.append(tris + offset)
+        face_of.append(np.full(len(tris), k))
+        offset += len(pts)
+    vertices, inverse = merge_close_points(np.concatenate(points))
+    return vertices, inverse[np.concatenate(triangles)], np.concatenate(face_of)
+
+
+def _size(shape) -> float:
+    box = shape.bounding_box()
+    return float(max(box.size.X, box.size.Y, box.size.Z))
+
+
+def _segment_angle(radius: float, tolerance: float) -> float:
+    """Largest angle a chord of a circle of ``radius`` may span: within ``tolerance`` of it,
+    and no more than the angular deflection."""
+    if radius <= tolerance / 2:
+        return ANGULAR_DEFLECTION
+    return min(ANGULAR_DEFLECTION, 2 * math.acos(1 - tolerance / radius))
+
+
+# curved faces -------------------------------------------------------------------------
+class _Revolved:
+    """A face of revolution: radius ``rho(v)`` from its axis, the error of a chord along a
+    parallel, how far the normal turns along it, and the area of a parameter rectangle."""
+
+    def __init__(self, surface, kind):
+        self.kind = kind
+        if kind == "cylinder":
+            self.a, self.b = surface.Cylinder().Radius(), 0.0
+        elif kind == "cone":
+            self.a, self.b = surface.Cone().RefRadius(), math.sin(surface.Cone().SemiAngle())
+        elif kind == "sphere":
+            self.a, self.b = 0.0, surface.Sphere().Radius()
+        else:
+            self.a, self.b = surface.Torus().MajorRadius(), surface.Torus().MinorRadius()
+        # straight generators (v is their length) or circular ones of radius b
+        self.curvature_radius = self.b if kind in ("sphere", "torus") else math.inf
+
+    def rho(self, v):
+        if self.kind in ("cylinder", "cone"):
+            return np.abs(self.a + self.b * v)
+        return np.abs(self.a + self.b * np.cos(v))
+
+    def chord_error(self, v, angle):
+        """Distance to the surface from the middle of a chord spanning ``angle`` at ``v``."""
+        rho, half = self.rho(v), angle / 2
+        if self.kind == "cylinder":
+            return rho * (1 - np.cos(half))
+        if self.kind == "cone":
+            return rho * (1 - np.cos(half)) * math.sqrt(1 - self.b ** 2)
+        if self.kind == "sphere":
+            return self.b - np.sqrt(np.maximum(self.b ** 2 - (rho * np.sin(half)) ** 2, 0))
+        return np.abs(self.b - np.hypot(rho * np.cos(half) - self.a, self.b * np.sin(v)))
+
+    def normal_turn(self, v, angle):
+        """Angle between the normals at the two ends of that chord."""
+        if self.kind == "cylinder":
+            horizontal = 1.0
+        elif self.kind == "cone":
+            horizontal = math.sqrt(1 - self.b ** 2)
+        else:
+            horizontal = np.abs(np.cos(v))
+        return 2 * np.arcsin(np.clip(horizontal * np.sin(angle / 2), 0, 1))
+
+    def area(self, du, v0, v1) -> float:
+        """Area of the parameter rectangle [u0, u0 + du] x [v0, v1]."""
+        if self.kind in ("cylinder", "cone"):
+            return du * (self.a * (v1 - v0) + self.b * (v1 ** 2 - v0 ** 2) / 2)
+        return self.b * du * (self.a * (v1 - v0) + self.b * (math.sin(v1) - math.sin(v0)))
+
+
+def _revolved_face(face, kind, tolerance):
+    """Points and triangles (in u, v order) of a full revolved face, or None."""
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.BRepTools import BRepTools
+    from OCP.TopAbs import TopAbs_Orientation
+
+    if kind not in ("cylinder", "cone", "sphere", "torus"):
+        return None
+    surface = BRepAdaptor_Surface(face.wrapped)
+    rev = _Revolved(surface, kind)
+    u0, u1, v0, v1 = BRepTools.UVBounds_s(face.wrapped)
+    du = u1 - u0
+    if not 0 < du <= 2 * math.pi + 1e-9 or v1 <= v0:
+        return None
+    if kind == "torus" and rev.a <= rev.b:
+        return None  # a self-intersecting (spindle) torus
+    # only faces bounded by their parameter rectangle: trimmed faces are left to OpenCASCADE
+    if not math.isclose(face.area, rev.area(du, v0, v1), rel_tol=1e-6):
+        return None
+    closed = du > 2 * math.pi - 1e-9
+    min_count = 3 if closed else 1
+
+    # rings along v: evenly spaced by curvature on spheres and tori (each direction gets half
+    # the tolerance), the two ends of a straight generator (cylinders, cones)
+    if math.isfinite(rev.curvature_radius):
+        tol_u = tolerance / 2
+        n_v = max(1, math.ceil((v1 - v0) / _segment_angle(rev.curvature_radius, tol_u)))
+        rings = [float(v) for v in np.linspace(v0, v1, n_v + 1)]
+    else:
+        tol_u = tolerance
+        rings = [v0, v1]
+
+    def accurate(count, vs):
+        angle = du / count
+        return bool(np.all(rev.chord_error(vs, angle) <= tol_u) and
+                    np.all(rev.normal_turn(vs, angle) <= ANGULAR_DEFLECTION + 1e-12))
+
+    # the count on the widest ring: the smallest that is accurate everywhere on the face
+    everywhere = np.linspace(v0, v1, 65)
+    n_u = _smallest(lambda n: accurate(n, everywhere), min_count)
+    rho_max = float(rev.rho(everywhere).max())
+    pole = 1e-9 * rho_max
+
+    # on spheres and cones the count halves where the radius has halved, as long as the
+    # facets stay accurate: "levels" halvings at most
+    levels = 0
+    if kind in HALVING_KINDS:
+        radii = rev.rho(np.array(rings))
+        levels = 60 if radii.min() <= pole else \
+            math.floor(math.log2(rho_max / radii.min()) + 1e-9)
+        while levels > 0 and math.ceil(n_u / 2 ** levels) < min_count:
+            levels -= 1
+        n_u = math.ceil(n_u / 2 ** levels) * 2 ** levels
+    if kind == "cone":
+        rings, counts = _cone_rings(rev, v0, v1, n_u, levels, du, tol_u, min_count, pole)
+    else:
+        counts = [_ring_count(rev, rings, j, n_u, levels, rho_max, pole, accurate)
+                  for j in range(len(rings))]
+    indices, params, blocks = [], [], []
+    offset = 0
+    for v, c in zip(rings, counts):
+        us = np.array([u0]) if c == 0 else u0 + du * np.arange(c + 1) / c
+        blocks.append(np.array([_value(surface, u, v) for u in us]))
+        indices.append(np.arange(len(us)) + offset)
+        params.append(us)
+        offset += len(us)
+    tris = [t for j in range(len(rings) - 1)
+            for t in _zipper(indices[j], params[j], indices[j + 1], params[j + 1])]
+    tris = np.array(tris, dtype=np.int64).reshape(-1, 3)
+    if face.wrapped.Orientation() == TopAbs_Orientation.TopAbs_REVERSED:
+        tris = tris[:, ::-1]
+    return np.concatenate(blocks), tris
+
+
+def _smallest(ok, start: int) -> int:
+    """The smallest integer n >= start with ok(n), for ok monotone in n."""
+    hi = start
+    while not ok(hi):
+        hi *= 2
+    lo = start - 1  # not ok (or below the range)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if ok(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+def _ring_count(rev, rings, j, n_u, levels, rho_max, pole, accurate):
+    """Points on ring ``j`` of a sphere, cylinder or torus: ``n_u``, halved where the ring's
+    radius has halved (spheres only) if the facets on both sides stay accurate."""
+    rho = float(rev.rho(rings[j]))
+    if rho <= pole:
+        return 0
+    near = np.linspace(rings[max(j - 1, 0)], rings[min(j + 1, len(rings) - 1)], 17)
+    k, wanted = 0, min(levels, max(0, math.floor(math.log2(rho_max / rho) + 1e-9)))
+    while k < wanted and accurate(n_u >> (k + 1), near):
+        k += 1
+    return n_u >> k
+
+
+def _cone_rings(rev, v0, v1, n_u, levels, du, tol_u, min_count, pole):
+    """Rings and their point counts on a cone, from its wide end to its narrow end or apex.
+
+    The count halves where two things hold: the facets have narrowed to half their width on
+    the wide ring, and chords of twice the angle are still within the tolerance. Each change
+    of count happens in a band about as high as a facet is wide (between the two rings
+    added here), so its triangles are near equilateral; between changes, planar trapezoids.
+    The angular deflection bounds the wide ring only: nearer the apex it would forbid any
+    halving, and the facets there would be needles.
+    """
+    cos_a, sin_a = math.sqrt(1 - rev.b ** 2), abs(rev.b)
+    wide, narrow = (v0, v1) if rev.rho(v0) >= rev.rho(v1) else (v1, v0)
+    rho_max, rho_end = float(rev.rho(wide)), float(rev.rho(narrow))
+    side = rev.a + rev.b * (v0 + v1) / 2   # the sign of the radius along the face
+    v_of = lambda rho: (math.copysign(rho, side) - rev.a) / rev.b
+    rings, counts = [wide], [n_u]
+    c, rho_now = n_u, rho_max
+    for k in range(levels):
+        half = c // 2
+        if half < min_count or 2 * half != c:
+            break
+        rho_accurate = tol_u / ((1 - math.cos(du / (2 * half))) * cos_a)
+        rho_out = min(rho_accurate, rho_max / 2 ** (k + 1), rho_now)
+        # the band is TRANSITION_HEIGHT facet widths (on its inner ring) high
+        rho_in = rho_out / (1 + TRANSITION_HEIGHT * du * sin_a / half)
+        if rho_in <= rho_end + pole:
+            break
+        if rho_out < rho_now - pole:
+            rings.append(v_of(rho_out))
+            counts.append(c)
+        rings.append(v_of(rho_in))
+        counts.append(half)
+        c, rho_now = half, rho_in
+    rings.append(narrow)
+    counts.append(c if rho_end > pole else 0)
+    if wide > narrow:
+        rings, counts = rings[::-1], counts[::-1]
+    return rings, counts
+
+
+def _value(surface, u, v):
+    p = surface.Value(float(u), float(v))
+    return p.X(), p.Y(), p.Z()
+
+
+def _zipper(a, ua, b, ub):
+    """Triangles between ring ``a`` (lower v) and ring ``b``, walking both in order of u.
+
+    ``a``, ``b`` are point indices, ``ua``, ``ub`` their u parameters (a pole is a ring of
+    one point). Triangles come out counter-clockwise in the (u, v) plane.
+    """
+    out = []
+    i = k = 0
+    if len(a) == 1:
+        return [(a[0], b[k + 1], b[k]) for k in range(len(b) - 1)]
+    if len(b) == 1:
+        return [(a[i], a[i + 1], b[0]) for i in range(len(a) - 1)]
+    while i < len(a) - 1 or k < len(b) - 1:
+        advance_a = k == len(b) - 1 or (i < len(a) - 1 and ua[i + 1] <= ub[k + 1] + 1e-12)
+        if advance_a:
+            out.append((a[i], a[i + 1], b[k]))
+            i += 1
+        else:
+            out.append((a[i], b[k + 1], b[k]))
+            k += 1
+    return out
+
+
+# planar faces ----------------------------------------------------------------------------
+def _planar_face(face, curved, eps):
+    """The face's outline through the curved faces' points on its edges, triangulated."""
+    from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_CurveType
+    from OCP.gp import gp_Pnt, gp_Vec
+    from OCP.TopAbs import TopAbs_Orientation
+
+    pieces, segments = [], []
+    offset = 0
+    for edge in face.edges():
+        curve = BRepAdaptor_Curve(edge.wrapped)
+        t0, t1 = curve.FirstParameter(), curve.LastParameter()
+        ends = np.array([_point(curve.Value(t0)), _point(curve.Value(t1))])
+        kind = curve.GetType()
+        if kind == GeomAbs_CurveType.GeomAbs_Line:
+            line = curve.Line()
+            origin, direction = _point(line.Location()), _point(line.Direction())
+            t = (curved - origin) @ direction
+            off = curved - origin - t[:, None] * direction
+            on = (np.linalg.norm(off, axis=1) < eps) & (t > t0 + eps) & (t < t1 - eps)
+            pts = np.concatenate([ends, curved[on]])
+            params = np.concatenate([[t0, t1], t[on]])
+            closed = False
+        elif kind == GeomAbs_CurveType.GeomAbs_Circle:
+            circle = curve.Circle()
+            centre = _point(circle.Location())
+            axes = circle.Position()
+            x, y, z = (_point(axes.XDirection()), _point(axes.YDirection()),
+                       _point(axes.Direction()))
+            rel = curved - centre
+            height = rel @ z
+            radial = np.hypot(rel @ x, rel @ y)
+            on = (np.abs(height) < eps) & (np.abs(radial - circle.Radius()) < eps)
+            angle = np.mod(np.arctan2(rel[on] @ y, rel[on] @ x) - t0, 2 * np.pi) + t0
+            closed = t1 - t0 > 2 * np.pi - 1e-9
+            keep = np.ones(len(angle), bool) if closed else angle <= t1 + eps / circle.Radius()
+            pts, params = curved[on][keep], angle[keep]
+            if not closed:
+                pts, params = np.concatenate([ends, pts]), np.concatenate([[t0, t1], params])
+            if len(pts) < (3 if closed else 2):
+                return None
+        else:
+            return None
+        order = np.argsort(params, kind="stable")
+        local = np.arange(len(pts)) + offset
+        seg = np.stack([local[order][:-1], local[order][1:]], axis=1)
+        if closed:
+            seg = np.concatenate([seg, [[local[order][-1], local[order][0]]]])
+        pieces.append(pts)
+        segments.append(seg)
+        offset += len(pts)
+    points, inverse = merge_close_points(np.concatenate(pieces), 1e-9)
+    segments = inverse[np.concatenate(segments)]
+    segments = segments[segments[:, 0] != segments[:, 1]]
+    loops = _loops(segments)
+    if loops is None:
+        return None
+    # outward normal: du x dv of the plane, flipped for a reversed face
+    surface = BRepAdaptor_Surface(face.wrapped)
+    p, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
+    surface.D1(surface.FirstUParameter(), surface.FirstVParameter(), p, du, dv)
+    normal = np.cross(_point(du), _point(dv))
+    if face.wrapped.Orientation() == TopAbs_Orientation.TopAbs_REVERSED:
+        normal = -normal
+    normal /= np.linalg.norm(normal)
+    e1 = np.cross(normal, [1.0, 0, 0] if abs(normal[0]) < 0.9 else [0, 1.0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(normal, e1)
+    flat = [points[loop] @ np.stack([e1, e2], axis=1) for loop in loops]
+    try:
+        tris = fill(flat)
+    except ValueError:
+        return None
+    if len(tris) == 0:
+        return None
+    return points, np.concatenate(loops)[tris]
+
+
+def _point(p):
+    return np.array([p.X(), p.Y(), p.Z()])
+
+
+def _loops(segments):
+    """Chain undirected segments into closed loops of point indices, or None."""
+    neighbours: dict[int, list[int]] = {}
+    for a, b in segments:
+        neighbours.setdefault(int(a), []).append(int(b))
+        neighbours.setdefault(int(b), []).append(int(a))
+    if any(len(n) != 2 for n in neighbours.values()):
+        return None
+    loops, seen = [], set()
+    for start in neighbours:
+        if start in seen:
+            continue
+        loop, previous, current = [start], None, start
+        seen.add(start)
+        while True:
+            a, b = neighbours[current]
+            nxt = b if a == previous else a
+            if nxt == start:
+                break
+            if nxt in seen:
+                return None
+            loop.append(nxt)
+            seen.add(nxt)
+            previous, current = current, nxt
+        loops.append(np.array(loop))
+    return loops
