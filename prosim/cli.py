@@ -51,6 +51,30 @@ def cmd_preview(args):
     print(f"wrote {args.output} ({patches.n} patches)")
 
 
+def cmd_formfactors(args):
+    from pathlib import Path
+
+    import numpy as np
+
+    from .formfactors import form_factors
+    out = Path(args.output)
+    if out.exists() and not args.force:
+        raise ProsimError(f"{out} exists; give another -o or --force to overwrite it")
+    scene, patches = _load(args)
+    F = form_factors(patches, args.method, progress=True, **_params(args.knob))
+    F.save(out)
+    sums = F.row_sums()
+    print(f"{scene.name}: {patches.n} patches, method {F.method} {F.parameters}")
+    print(f"  {F.cost['seconds']:.2f} s; row sums {sums.min():.6f} .. {sums.max():.6f} "
+          f"(closed scene: 1); reciprocity error {F.reciprocity_error():.2e}; "
+          f"{int(np.count_nonzero(F.matrix))} non-zero entries")
+    from .formfactors import get_method
+    if not get_method(args.method, **_params(args.knob)).handles_occlusion:
+        print(f"  ({F.method} ignores occlusion: where something blocks the view, rows sum "
+              "to more than 1)")
+    print(f"wrote {out}")
+
+
 def cmd_bench(args):
     from .bench import run
     run(args.what, quick=args.quick)
@@ -72,8 +96,19 @@ def main(argv=None):
             p.add_argument("-o", "--output", default="preview.png")
             p.add_argument("--width", type=int, default=800)
             p.add_argument("--height", type=int, default=600)
+    f = sub.add_parser("formfactors", help="compute a scene's form-factor matrix into a .npz")
+    f.add_argument("scene", nargs="?", default="room", help="scene name or .py/.toml file")
+    f.add_argument("--method", default="analytic", help="form-factor method (registry name)")
+    f.add_argument("-k", "--knob", action="append", metavar="NAME=VALUE",
+                   help="method parameter (repeatable)")
+    f.add_argument("--patch-size", type=float, default=None, help="target patch edge length")
+    f.add_argument("-p", "--param", action="append", metavar="NAME=VALUE",
+                   help="scene parameter (repeatable)")
+    f.add_argument("-o", "--output", default="formfactors.npz")
+    f.add_argument("--force", action="store_true", help="overwrite an existing output file")
+    f.set_defaults(func=cmd_formfactors)
     b = sub.add_parser("bench", help="benchmarks that print figures")
-    b.add_argument("what", choices=["scenes"])
+    b.add_argument("what", choices=["scenes", "formfactors"])
     b.add_argument("--quick", action="store_true", help="fewer repeats")
     b.set_defaults(func=cmd_bench)
     args = parser.parse_args(argv)

@@ -331,6 +331,15 @@ class Patches:
         from .patches.quality import mesh_quality
         return mesh_quality(self)
 
+    def polygons(self, index=None) -> np.ndarray:
+        """(n, 4, 3) float corner positions; a triangle repeats its third corner.
+
+        ``index`` picks some patches (any numpy index); the default is all of them.
+        """
+        corners = self.corners if index is None else self.corners[index]
+        filled = np.where(corners >= 0, corners, corners[..., 2:3])
+        return self.vertices[filled]
+
     # ---- conversions --------------------------------------------------------------
     def triangulated(self) -> tuple[np.ndarray, np.ndarray]:
         """(t, 3) int triangles (quads split along 0-2) and (t,) int patch index of each."""
@@ -362,6 +371,90 @@ class Patches:
         mesh.cell_data["region"] = np.asarray(self.region)
         mesh.cell_data["area"] = np.asarray(self.areas)
         return mesh
+
+
+@dataclass(frozen=True)
+class FormFactors:
+    """The form-factor matrix of a set of patches, with how it was computed and what it cost.
+
+    Attributes
+    ----------
+    matrix : (n, n) float
+        ``matrix[i, j]`` = F_ij, the fraction of the power leaving patch i (diffusely, from its
+        front) that arrives at patch j.
+    areas : (n,) float
+        Patch areas (for reciprocity checks).
+    method : str
+        Registry name of the method.
+    parameters : mapping
+        The method's parameters (knobs), defaults included.
+    cost : mapping
+        ``seconds`` and method-specific counts (``pairs``, ``rays``, ``cells``), ``bytes``.
+    repairs : tuple of str
+        Explicit repairs applied after computing (none unless asked for).
+    """
+
+    matrix: np.ndarray
+    areas: np.ndarray
+    method: str
+    parameters: Mapping = field(default_factory=dict)
+    cost: Mapping = field(default_factory=dict)
+    repairs: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "matrix", _frozen(self.matrix, float))
+        object.__setattr__(self, "areas", _frozen(self.areas, float))
+        object.__setattr__(self, "parameters", dict(self.parameters))
+        object.__setattr__(self, "cost", dict(self.cost))
+        n = len(self.areas)
+        if self.matrix.shape != (n, n):
+            raise ValueError(f"form-factor matrix has shape {self.matrix.shape}, expected {(n, n)}")
+
+    @property
+    def n(self) -> int:
+        return len(self.areas)
+
+    def row_sums(self) -> np.ndarray:
+        """(n,) float: sum_j F_ij; 1 in a closed environment."""
+        return self.matrix.sum(axis=1)
+
+    def reciprocity_error(self) -> float:
+        """max |A_i F_ij - A_j F_ji| / max A_i F_ij (0 for a perfectly reciprocal matrix)."""
+        exchange = self.areas[:, None] * self.matrix
+        return float(np.abs(exchange - exchange.T).max() / max(exchange.max(), 1e-300))
+
+    def self_factors(self) -> np.ndarray:
+        """(n,) float: F_ii, zero for planar patches."""
+        return np.diag(self.matrix).copy()
+
+    def with_rows_normalised(self) -> "FormFactors":
+        """A repaired copy whose rows sum to 1 (an explicit, recorded step)."""
+        sums = self.row_sums()
+        matrix = self.matrix / np.where(sums > 0, sums, 1.0)[:, None]
+        return FormFactors(matrix, self.areas, self.method, self.parameters, self.cost,
+                           self.repairs + ("rows normalised",))
+
+    def with_reciprocity(self) -> "FormFactors":
+        """A repaired copy with A_i F_ij = A_j F_ji (the average of the two estimates)."""
+        exchange = self.areas[:, None] * self.matrix
+        exchange = (exchange + exchange.T) / 2
+        return FormFactors(exchange / self.areas[:, None], self.areas, self.method,
+                           self.parameters, self.cost, self.repairs + ("reciprocity enforced",))
+
+    def save(self, path) -> None:
+        """Write an ``.npz`` (matrix, areas, and the method, parameters, cost as JSON)."""
+        import json
+        np.savez_compressed(path, matrix=self.matrix, areas=self.areas,
+                            info=json.dumps({"method": self.method, "parameters": self.parameters,
+                                             "cost": self.cost, "repairs": list(self.repairs)}))
+
+    @classmethod
+    def load(cls, path) -> "FormFactors":
+        import json
+        with np.load(path) as data:
+            info = json.loads(str(data["info"]))
+            return cls(data["matrix"], data["areas"], info["method"], info["parameters"],
+                       info["cost"], tuple(info["repairs"]))
 
 
 def polygon_geometry(vertices: np.ndarray, corners: np.ndarray):

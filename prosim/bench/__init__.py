@@ -41,4 +41,5 @@ def bench_scenes(quick=False):
 
 
 def run(what: str, quick: bool = False):
-    {"scenes": bench_scenes}[what](quick=quick)
+    from .formfactors import bench_formfactors
+    {"scenes": bench_scenes, "formfactors": bench_formfactors}[what](quick=quick)

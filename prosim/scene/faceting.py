@@ -220,12 +220,14 @@ def _revolved_face(face, kind, tolerance):
         indices.append(np.arange(len(us)) + offset)
         params.append(us)
         offset += len(us)
+    points = np.concatenate(blocks)
     tris = [t for j in range(len(rings) - 1)
-            for t in _zipper(indices[j], params[j], indices[j + 1], params[j + 1])]
+            for t in _zipper(indices[j], params[j], indices[j + 1], params[j + 1], points,
+                             convex=kind != "torus")]
     tris = np.array(tris, dtype=np.int64).reshape(-1, 3)
     if face.wrapped.Orientation() == TopAbs_Orientation.TopAbs_REVERSED:
         tris = tris[:, ::-1]
-    return np.concatenate(blocks), tris
+    return points, tris
 
 
 def _smallest(ok, start: int) -> int:
@@ -301,11 +303,14 @@ def _value(surface, u, v):
     return p.X(), p.Y(), p.Z()
 
 
-def _zipper(a, ua, b, ub):
+def _zipper(a, ua, b, ub, points, convex):
     """Triangles between ring ``a`` (lower v) and ring ``b``, walking both in order of u.
 
-    ``a``, ``b`` are point indices, ``ua``, ``ub`` their u parameters (a pole is a ring of
-    one point). Triangles come out counter-clockwise in the (u, v) plane.
+    ``a``, ``b`` are point indices into ``points``, ``ua``, ``ub`` their u parameters (a
+    pole is a ring of one point). Triangles come out counter-clockwise in the (u, v) plane.
+    On a ``convex`` surface (sphere, cone, cylinder) each step takes the diagonal that keeps
+    the facets convex, as the true surface is: a dent would hide facets from each other that
+    the surface lets see each other (and an enclosure's rows would not sum to one).
     """
     out = []
     i = k = 0
@@ -313,8 +318,21 @@ def _zipper(a, ua, b, ub):
         return [(a[0], b[k + 1], b[k]) for k in range(len(b) - 1)]
     if len(b) == 1:
         return [(a[i], a[i + 1], b[0]) for i in range(len(a) - 1)]
+    inside = np.concatenate([points[a], points[b]]).mean(axis=0)
     while i < len(a) - 1 or k < len(b) - 1:
-        advance_a = k == len(b) - 1 or (i < len(a) - 1 and ua[i + 1] <= ub[k + 1] + 1e-12)
+        if k == len(b) - 1:
+            advance_a = True
+        elif i == len(a) - 1:
+            advance_a = False
+        else:
+            advance_a = ua[i + 1] <= ub[k + 1] + 1e-12
+            if convex:
+                p0, p1, q0, q1 = points[a[i]], points[a[i + 1]], points[b[k]], points[b[k + 1]]
+                normal = np.cross(p1 - p0, q0 - p0)
+                size = np.linalg.norm(normal) * np.linalg.norm(q1 - p0)
+                fourth, centre = (q1 - p0) @ normal, (inside - p0) @ normal
+                if abs(fourth) > 1e-9 * size:  # not a planar trapezoid: keep it convex
+                    advance_a = (fourth > 0) == (centre > 0)
         if advance_a:
             out.append((a[i], a[i + 1], b[k]))
             i += 1

@@ -1,0 +1,126 @@
+"""``prosim bench formfactors``: accuracy against cost for every method and knob setting.
+
+Cases (issue 3): (a) two unit squares face to face, 0.1 .. 5 apart; (b) perpendicular unit
+squares sharing an edge; (c) the inside of a unit cube, n x n patches per face; (d) the same
+cube around a centred cube of side 0.5 (n/2 x n/2 per face), which blocks. Errors: (a), (b)
+against Howell's closed forms; (c) per entry against ``analytic`` (exact there, unoccluded
+and convex) and per face against the closed forms; (c), (d) row sums against 1.
+"""
+from __future__ import annotations
+
+import math
+import time
+import tracemalloc
+
+import numpy as np
+
+# knob settings benchmarked per method (the registry decides which methods exist)
+SETTINGS = {"analytic": [{}]}
+
+
+def _cube(n, inner=None):
+    from ..materials import Material
+    from ..records import Patches
+
+    grey = Material("grey", reflectance=(0.5, 0.5, 0.5))
+    polygons = _box(np.zeros(3), np.ones(3), n, inward=True)
+    if inner is not None:
+        lo = np.full(3, 0.5 - inner / 2)
+        polygons += _box(lo, lo + inner, max(1, n // 2), inward=False)
+    return Patches.from_polygons(polygons, grey, name=f"cube {n}")
+
+
+def _box(lo, hi, n, inward):
+    out = []
+    for axis in range(3):
+        others = [k for k in range(3) if k != axis]
+        gu = np.linspace(lo[others[0]], hi[others[0]], n + 1)
+        gv = np.linspace(lo[others[1]], hi[others[1]], n + 1)
+        for side, value in ((0, lo[axis]), (1, hi[axis])):
+            towards = (1 if side == 0 else -1) * (1 if inward else -1)
+            for a in range(n):
+                for b in range(n):
+                    p = np.zeros((4, 3))
+                    p[:, others[0]] = [gu[a], gu[a + 1], gu[a + 1], gu[a]]
+                    p[:, others[1]] = [gv[b], gv[b], gv[b + 1], gv[b + 1]]
+                    p[:, axis] = value
+                    if np.sign(np.cross(p[1] - p[0], p[2] - p[0])[axis]) != towards:
+                        p = p[::-1]
+                    out.append(p)
+    return out
+
+
+def _measure(method, patches):
+    tracemalloc.start()
+    start = time.perf_counter()
+    F = method.matrix(patches)
+    seconds = time.perf_counter() - start
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return F, seconds, peak
+
+
+def _pair(method, a, b):
+    from ..materials import Material
+    from ..records import Patches
+
+    patches = Patches.from_polygons([a, b], Material("grey", reflectance=(0.5,) * 3))
+    start = time.perf_counter()
+    value = method.row(patches, 0)[1]
+    return value, time.perf_counter() - start
+
+
+def bench_formfactors(quick=False):
+    from ..formfactors import METHODS, get_method
+    from ..formfactors import closed_forms as cf
+
+    sizes = (2, 4, 8) if quick else (2, 4, 8, 16)
+    print("prosim bench formfactors: errors against closed forms / analytic; time; peak memory")
+    square = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    references = {}
+    for name in METHODS:
+        for knobs in SETTINGS.get(name, [{}]):
+            method = get_method(name, **knobs)
+            label = f"{name} {knobs or ''}".strip()
+            print(f"\n== {label}")
+            errors, seconds = [], []
+            for gap in (0.1, 0.5, 1.0, 2.0, 5.0):
+                upper = np.array([[0, 0, gap], [0, 1, gap], [1, 1, gap], [1, 0, gap]], float)
+                value, t = _pair(method, square, upper)
+                errors.append(abs(value - cf.parallel_rectangles(1, 1, gap)))
+                seconds.append(t)
+            print(f"(a) facing squares 0.1..5 apart: max abs error {max(errors):.2e}, "
+                  f"median {np.median(seconds) * 1e3:.1f} ms per pair")
+            wall = np.array([[0, 0, 0], [0, 1, 0], [0, 1, 1], [0, 0, 1]], float)
+            value, t = _pair(method, square, wall)
+            print(f"(b) perpendicular squares, shared edge: abs error "
+                  f"{abs(value - cf.perpendicular_rectangles(1, 1, 1)):.2e}, {t * 1e3:.1f} ms")
+            times = []
+            for n in sizes:
+                patches = _cube(n)
+                F, t, peak = _measure(method, patches)
+                times.append(t)
+                if name == "analytic":
+                    references[n] = F.matrix
+                entry = (np.abs(F.matrix - references[n]).max()
+                         if n in references and name != "analytic" else float("nan"))
+                face = np.repeat(np.arange(6), n * n)
+                per_face = np.array([[F.matrix[face == a][:, face == b].sum() / (n * n)
+                                      for b in range(6)] for a in range(6)])
+                exact_face = np.where(np.eye(6, dtype=bool), 0.0, cf.perpendicular_rectangles(1, 1, 1))
+                for a in range(6):
+                    exact_face[a, a ^ 1] = cf.parallel_rectangles(1, 1, 1)  # faces 2k, 2k+1 face each other
+                print(f"(c) cube n={n:2d} ({patches.n:4d} patches): {t:7.2f} s, "
+                      f"{patches.n ** 2 / t:9.3g} entries/s, peak {peak / 2 ** 20:6.1f} MiB, "
+                      f"face error {np.abs(per_face - exact_face).max():.1e}, entry error "
+                      f"{entry:.1e}, row-sum error {np.abs(F.row_sums() - 1).max():.1e}")
+            if len(sizes) > 2:
+                slope = np.polyfit(np.log(sizes[1:]), np.log(times[1:]), 1)[0]
+                print(f"    time ~ n^{slope:.2f} (patches^{slope / 2:.2f})")
+            for n in sizes[-2:]:
+                patches = _cube(n, inner=0.5)
+                F, t, peak = _measure(method, patches)
+                note = "" if method.handles_occlusion else " (ignores occlusion)"
+                print(f"(d) cube around a cube n={n:2d} ({patches.n:4d} patches): {t:7.2f} s, "
+                      f"peak {peak / 2 ** 20:6.1f} MiB, row-sum error "
+                      f"{np.abs(F.row_sums() - 1).max():.1e}{note}")

@@ -1,0 +1,94 @@
+"""Patches -> FormFactors, by interchangeable methods (one file each, file name = key).
+
+``form_factors(patches, method, **knobs)`` runs one; ``METHODS`` maps names to classes;
+``view_factor`` answers the heat-transfer question between two surfaces.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..records import FormFactors, Patches
+from .analytic import Analytic
+from .base import FormFactorError, FormFactorMethod
+
+METHODS: dict[str, type[FormFactorMethod]] = {cls.name: cls for cls in (Analytic,)}
+DEFAULT_METHOD = "analytic"
+
+
+def get_method(method: str | FormFactorMethod = DEFAULT_METHOD, **knobs) -> FormFactorMethod:
+    """A method instance from its registry name and knobs (an instance passes through)."""
+    if isinstance(method, FormFactorMethod):
+        if knobs:
+            raise FormFactorError(f"knobs {sorted(knobs)} given with a ready {method.name!r} "
+                                  "method; set them on the method instead")
+        return method
+    if method not in METHODS:
+        raise FormFactorError(f"unknown form-factor method {method!r}; valid methods: "
+                              f"{', '.join(sorted(METHODS))}")
+    cls = METHODS[method]
+    valid = [f.name for f in dataclasses.fields(cls)]
+    unknown = sorted(set(knobs) - set(valid))
+    if unknown:
+        raise FormFactorError(f"method {method!r} has no knob {', '.join(map(repr, unknown))}; "
+                              f"its knobs: {', '.join(valid) or '(none)'}")
+    return cls(**knobs)
+
+
+def form_factors(patches: Patches, method: str | FormFactorMethod = DEFAULT_METHOD,
+                 progress: bool = False, **knobs) -> FormFactors:
+    """The (n, n) form-factor matrix of ``patches`` by ``method`` (see ``METHODS``)."""
+    return get_method(method, **knobs).matrix(patches, progress=progress)
+
+
+def view_factor(emitter, receiver, obstacles=(), method: str = DEFAULT_METHOD, **knobs) -> float:
+    """The view factor from one surface to another, area-weighted over their patches.
+
+    Parameters
+    ----------
+    emitter, receiver : list of (k, 3) polygons, a trimesh.Trimesh, or Patches
+        Polygons counter-clockwise seen from the side they radiate to (k = 3 or 4).
+    obstacles : same kinds, optional
+        Surfaces that may block the view (needs a method that handles occlusion).
+    method : str
+        A registered form-factor method.
+    """
+    from ..materials import Material
+
+    chosen = get_method(method, **knobs)
+    parts = [_polygons(emitter, "emitter"), _polygons(receiver, "receiver")]
+    parts += [_polygons(o, "obstacle") for o in ([obstacles] if hasattr(obstacles, "faces") or
+                                                 isinstance(obstacles, Patches) else obstacles)]
+    if len(parts) > 2 and not chosen.handles_occlusion:
+        raise FormFactorError(f"method {chosen.name!r} ignores occlusion, so obstacles would be "
+                              "silently ignored; use a method that handles occlusion "
+                              f"({', '.join(k for k, c in METHODS.items() if c.handles_occlusion) or 'none yet'})")
+    grey = Material("surface", reflectance=(0.5, 0.5, 0.5))
+    polygons = [p for part in parts for p in part]
+    patches = Patches.from_polygons(polygons, grey, name="view factor")
+    n_e, n_r = len(parts[0]), len(parts[1])
+    emit = np.arange(n_e)
+    rows = np.stack([chosen.row(patches, i) for i in emit])
+    areas = patches.areas[emit]
+    return float((areas[:, None] * rows[:, n_e:n_e + n_r]).sum() / areas.sum())
+
+
+def _polygons(surface, what):
+    if isinstance(surface, Patches):
+        return list(surface.polygons()[:, :, :][i][: 4 if surface.is_quad[i] else 3]
+                    for i in range(surface.n))
+    if hasattr(surface, "faces") and hasattr(surface, "vertices"):  # a trimesh.Trimesh
+        return [np.asarray(surface.vertices)[f] for f in np.asarray(surface.faces)]
+    try:
+        polygons = [np.asarray(p, dtype=float) for p in surface]
+    except TypeError:
+        raise FormFactorError(f"view_factor: the {what} must be a list of (k, 3) polygons, a "
+                              f"trimesh.Trimesh or Patches, got {type(surface).__name__}") from None
+    if not polygons:
+        raise FormFactorError(f"view_factor: the {what} has no polygons")
+    return polygons
+
+
+__all__ = ["form_factors", "view_factor", "get_method", "METHODS", "FormFactorMethod",
+           "FormFactorError", "FormFactors"]

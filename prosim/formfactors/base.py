@@ -1,0 +1,82 @@
+"""The contract every form-factor method follows.
+
+A method is a small frozen dataclass: its fields are its parameters (knobs), its class
+attributes its registry ``name`` and capabilities. It computes the whole matrix
+(:meth:`FormFactorMethod.matrix`) and one row at a time (:meth:`FormFactorMethod.row`,
+what progressive refinement shoots with, no matrix stored). Methods never change their
+inputs; randomness comes only from a ``seed`` field.
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import time
+from typing import ClassVar
+
+import numpy as np
+
+from ..errors import ProsimError
+from ..records import FormFactors, Patches
+
+
+class FormFactorError(ProsimError):
+    """A form-factor method was asked for something it cannot do."""
+
+
+def quick() -> bool:
+    """True under PROSIM_QUICK=1: methods' defaults drop to low resolutions and sample counts."""
+    return os.environ.get("PROSIM_QUICK") == "1"
+
+
+@dataclasses.dataclass(frozen=True)
+class FormFactorMethod:
+    """Base class: subclasses set the class attributes and implement ``_rows``."""
+
+    name: ClassVar[str] = ""
+    handles_occlusion: ClassVar[bool] = False
+    exact_unoccluded: ClassVar[bool] = False
+    needs_planar: ClassVar[bool] = True
+
+    def matrix(self, patches: Patches, progress: bool = False) -> FormFactors:
+        """All form factors F_ij, (n, n)."""
+        self._check(patches)
+        start = time.perf_counter()
+        matrix, counts = self._matrix(patches, progress)
+        seconds = time.perf_counter() - start
+        cost = {"seconds": seconds, "bytes": int(matrix.nbytes), **counts}
+        return FormFactors(matrix, patches.areas, self.name, self.parameters(), cost)
+
+    def row(self, patches: Patches, i: int) -> np.ndarray:
+        """(n,) float: F_ij for every j, from patch ``i``."""
+        self._check(patches)
+        if not 0 <= int(i) < patches.n:
+            raise FormFactorError(f"patch index {i} is out of range: there are {patches.n} patches")
+        return self._rows(patches, np.array([int(i)]))[0][0]
+
+    def parameters(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    # to implement ---------------------------------------------------------------------
+    def _rows(self, patches: Patches, rows: np.ndarray) -> tuple[np.ndarray, dict]:
+        """((len(rows), n) float form factors from the given patches, cost counts)."""
+        raise NotImplementedError
+
+    def _matrix(self, patches: Patches, progress: bool) -> tuple[np.ndarray, dict]:
+        """Default: row blocks, with a progress bar when asked."""
+        from tqdm import tqdm
+
+        n = patches.n
+        out = np.zeros((n, n))
+        totals: dict = {}
+        blocks = np.array_split(np.arange(n), max(1, n // 64))
+        for block in tqdm(blocks, desc=f"form factors ({self.name})", disable=not progress,
+                          unit="block"):
+            out[block], counts = self._rows(patches, block)
+            for key, value in counts.items():
+                totals[key] = totals.get(key, 0) + value
+        return out, totals
+
+    def _check(self, patches: Patches) -> None:
+        if not isinstance(patches, Patches):
+            raise FormFactorError(f"form factors need prosim Patches, got {type(patches).__name__}; "
+                                  "make them with prosim.make_patches(scene)")

@@ -1,0 +1,330 @@
+"""Exact unoccluded form factors between planar polygons, in batches (numpy).
+
+Two closed forms do the work:
+
+* **Polygon to polygon** (Sparrow's double contour integral, by Stokes' theorem):
+
+      A_i F_ij = 1/(2 pi)  sum over edges e of i, f of j  (e . f) int_e int_f ln r  ds dt
+
+  valid when each polygon lies wholly in front of the other (clip first). The inner
+  integral along ``f`` is elementary; the outer one is Gauss-Legendre quadrature, graded
+  geometrically toward the points where the integrand is singular (edges that meet, touch,
+  or pass close: shared edges and vertices make ln r blow up there), so shared edges and
+  vertices are as accurate as distant pairs.
+* **Differential area to polygon** (Lambert's contour formula; what the Nusselt analog
+  measures):
+
+      F_dA,j = 1/(2 pi) sum over edges k of j  gamma_k  n . (R_k x R_k+1) / |R_k x R_k+1|
+
+  with ``R_k`` the vectors from the point to the corners and ``gamma_k`` the angle between
+  consecutive ones.
+
+Polygons come as (b, k, 3) arrays, counter-clockwise seen from the side their normal points
+to; a shorter polygon repeats its last corner (zero-length edges contribute nothing).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+GRADING = 0.35         # ratio of successive subintervals toward a singular point
+NEAR_NODES = 10        # Gauss points per graded subinterval
+RELATIVE_FLOOR = 1e-14  # grading stops this close to a singular point (relative to the edge)
+TARGET_DIGITS = 14     # plain Gauss rules are sized for this many digits
+
+
+def clip_to_front(polygons: np.ndarray, point: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """The part of each convex polygon on the front side of a plane (Sutherland-Hodgman).
+
+    Parameters
+    ----------
+    polygons : (b, k, 3) float
+    point, normal : (b, 3) float
+        A point of the plane and its normal; "front" is where ``normal`` points.
+
+    Returns
+    -------
+    (b, k + 1, 3) float
+        The clipped polygons, padded by repeating their first corner (an empty result is
+        all zeros: every edge has length zero).
+    """
+    b, k, _ = polygons.shape
+    nxt = np.roll(polygons, -1, axis=1)
+    d_cur = np.einsum("bkx,bx->bk", polygons - point[:, None], normal)
+    d_nxt = np.roll(d_cur, -1, axis=1)
+    keep_cur = d_cur >= 0
+    crosses = (d_cur >= 0) != (d_nxt >= 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(crosses, d_cur / (d_cur - d_nxt), 0.0)
+    cut = polygons + t[..., None] * (nxt - polygons)
+    candidates = np.stack([polygons, cut], axis=2).reshape(b, 2 * k, 3)
+    valid = np.stack([keep_cur, crosses], axis=2).reshape(b, 2 * k)
+    order = np.argsort(~valid, axis=1, kind="stable")
+    packed = np.take_along_axis(candidates, order[..., None], axis=1)[:, :k + 1]
+    count = np.minimum(valid.sum(axis=1), k + 1)
+    first = packed[:, :1]
+    slot = np.arange(k + 1)[None, :]
+    out = np.where((slot < count[:, None])[..., None], packed, first)
+    out[count == 0] = 0.0
+    return out
+
+
+def polygon_to_polygon(poly_i: np.ndarray, poly_j: np.ndarray) -> np.ndarray:
+    """A_i F_ij for pairs of polygons that lie wholly in front of each other.
+
+    Parameters
+    ----------
+    poly_i, poly_j : (b, k, 3) float
+
+    Returns
+    -------
+    (b,) float
+        Area of ``poly_i`` times its form factor to ``poly_j`` (symmetric in i and j).
+    """
+    b = len(poly_i)
+    p0, a, len_a = _edges(poly_i)
+    q0, e, len_e = _edges(poly_j)
+    ki, kj = a.shape[1], e.shape[1]
+    # every edge of i against every edge of j
+    pair = np.repeat(np.arange(b), ki * kj)
+    P0 = np.repeat(p0, kj, axis=1).reshape(-1, 3)
+    A = np.repeat(a, kj, axis=1).reshape(-1, 3)
+    L1 = np.repeat(len_a, kj, axis=1).ravel()
+    Q0 = np.tile(q0, (1, ki, 1)).reshape(-1, 3)
+    B = np.tile(e, (1, ki, 1)).reshape(-1, 3)
+    L2 = np.tile(len_e, (1, ki)).ravel()
+    dot = np.einsum("ij,ij->i", A, B)
+    scale = np.maximum(len_a.max(axis=1), len_e.max(axis=1))
+    live = (L1 > 1e-15 * scale[pair]) & (L2 > 1e-15 * scale[pair]) & (np.abs(dot) > 1e-15)
+    # ln(r / D): the constant ln D integrates to zero around closed contours, and taking
+    # D ~ the distance of the polygons keeps the terms (which cancel) small
+    centre_gap = np.linalg.norm(poly_i.mean(axis=1) - poly_j.mean(axis=1), axis=1)
+    ref = np.maximum(centre_gap, scale)[pair]
+    total = np.zeros(b)
+    idx = np.flatnonzero(live)
+    for chunk in np.array_split(idx, max(1, len(idx) // 200_000)):
+        values = dot[chunk] * _edge_pair_integrals(P0[chunk], A[chunk], L1[chunk], Q0[chunk],
+                                                   B[chunk], L2[chunk], ref[chunk])
+        total += np.bincount(pair[chunk], weights=values, minlength=b)
+    return total / (2 * math.pi)
+
+
+def _edges(polygons):
+    start = polygons
+    vec = np.roll(polygons, -1, axis=1) - polygons
+    length = np.linalg.norm(vec, axis=2)
+    unit = vec / np.where(length > 0, length, 1.0)[..., None]
+    return start, unit, length
+
+
+def _edge_pair_integrals(P0, a, L1, Q0, b, L2, ref):
+    """int_0^L1 int_0^L2 ln(|P0 + s a - Q0 - t b| / ref) ds dt, less the terms that cancel
+    around closed contours, for (m,) edge pairs (unit directions a, b)."""
+    out = np.zeros(len(P0))
+    candidates, distances = _singular_points(P0, a, L1, Q0, b, L2)
+    near = distances < L1[:, None]
+    levels = np.where(near, np.ceil(np.log(np.maximum(distances / L1[:, None], RELATIVE_FLOOR))
+                                    / math.log(GRADING)), 0).astype(int)
+    levels = np.maximum(levels, near.astype(int))
+    graded = levels.sum(axis=1) > 0
+    # plain Gauss rules, sized by how far the nearest singular point is
+    plain = np.flatnonzero(~graded)
+    gap = 2 * distances[plain].min(axis=1) / L1[plain]
+    rho = 1 + gap + np.sqrt((1 + gap) ** 2 - 1)
+    nodes = np.clip(np.ceil(TARGET_DIGITS * math.log(10) / (2 * np.log(rho))), 3, 12).astype(int)
+    for m in np.unique(nodes):
+        sel = plain[nodes == m]
+        x, w = _gauss(m)
+        s = L1[sel, None] * x[None, :]
+        out[sel] = (_inner(P0[sel], a[sel], Q0[sel], b[sel], L2[sel], ref[sel], s)
+                    * (L1[sel, None] * w)).sum(axis=1)
+    # graded composite rules toward each singular point, bucketed by size
+    near_idx = np.flatnonzero(graded)
+    if len(near_idx):
+        count = 2 + (2 * levels[near_idx] + 1).sum(axis=1)
+        size = 2 ** np.ceil(np.log2(count)).astype(int)
+        for n_break in np.unique(size):
+            sel = near_idx[size == n_break]
+            breaks = _breakpoints(candidates[sel], levels[sel], L1[sel], n_break)
+            x, w = _gauss(NEAR_NODES)
+            lo, width = breaks[:, :-1], np.diff(breaks, axis=1)
+            s = (lo[..., None] + width[..., None] * x).reshape(len(sel), -1)
+            weights = (width[..., None] * w).reshape(len(sel), -1)
+            out[sel] = (_inner(P0[sel], a[sel], Q0[sel], b[sel], L2[sel], ref[sel], s)
+                        * weights).sum(axis=1)
+    return out
+
+
+def _gauss(m):
+    x, w = np.polynomial.legendre.leggauss(int(m))
+    return (x + 1) / 2, w / 2
+
+
+def _breakpoints(candidates, levels, L1, n_break):
+    """(m, n_break) sorted breakpoints in [0, L1]: graded toward each candidate point."""
+    m, c = candidates.shape
+    kmax = int(levels.max())
+    j = np.arange(kmax + 1)
+    step = L1[:, None, None] * GRADING ** j[None, None, :]           # (m, 1, kmax + 1)
+    use = j[None, None, :] <= levels[:, :, None]                       # (m, c, kmax + 1)
+    use &= levels[:, :, None] > 0
+    left = np.where(use, candidates[:, :, None] - step, L1[:, None, None])
+    right = np.where(use, candidates[:, :, None] + step, L1[:, None, None])
+    centre = np.where(levels > 0, candidates, L1[:, None])
+    pts = np.concatenate([np.zeros((m, 1)), L1[:, None], centre,
+                          left.reshape(m, -1), right.reshape(m, -1)], axis=1)
+    pts = np.clip(pts, 0, L1[:, None])
+    pts = np.sort(pts, axis=1)
+    if pts.shape[1] < n_break:
+        pts = np.concatenate([pts, np.repeat(L1[:, None], n_break - pts.shape[1], axis=1)], axis=1)
+    # keep the n_break smallest distinct values is unnecessary: duplicates give empty intervals
+    return pts
+
+
+def _singular_points(P0, a, L1, Q0, b, L2):
+    """Parameters on edge e (and distances to edge f) where the integrand may be singular:
+    the closest approach of the two segments, and the points of e nearest f's two ends."""
+    s_star, t_star = _closest_parameters(P0, a * L1[:, None], Q0, b * L2[:, None])
+    s_star = s_star * L1
+    gap = np.linalg.norm(P0 + s_star[:, None] * a - (Q0 + (t_star * L2)[:, None] * b), axis=1)
+    params, dists = [s_star], [gap]
+    for end in (Q0, Q0 + L2[:, None] * b):
+        s = np.clip(np.einsum("ij,ij->i", end - P0, a), 0, L1)
+        params.append(s)
+        dists.append(np.linalg.norm(P0 + s[:, None] * a - end, axis=1))
+    return np.stack(params, axis=1), np.stack(dists, axis=1)
+
+
+def _closest_parameters(p1, d1, p2, d2):
+    """Parameters in [0, 1] of the closest points of segments p1 + s d1 and p2 + t d2
+    (Ericson, Real-Time Collision Detection, 5.1.9), vectorised."""
+    r = p1 - p2
+    aa = np.einsum("ij,ij->i", d1, d1)
+    ee = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = np.einsum("ij,ij->i", d1, r)
+    bb = np.einsum("ij,ij->i", d1, d2)
+    denom = aa * ee - bb * bb
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(denom > 1e-14 * aa * ee, np.clip((bb * f - c * ee) / denom, 0, 1), 0.0)
+        t = (bb * s + f) / ee
+        s = np.where(t < 0, np.clip(-c / aa, 0, 1), np.where(t > 1, np.clip((bb - c) / aa, 0, 1), s))
+        t = np.clip(t, 0, 1)
+    return s, t
+
+
+def _inner(P0, a, Q0, b, L2, ref, s):
+    """int_0^L2 ln(|w - t b| / ref) dt at w = P0 + s a - Q0, for (m, p) parameters s.
+
+    Elementary: with x = t - w.b and h the distance of w from f's line,
+    int ln r dt = [x/2 ln((x^2 + h^2) / ref^2) + h atan(x / h) - x]. Far from the line
+    (h >> x) the last two terms nearly cancel, and what is left, -x^3 / (3 h^2) + ..., is
+    what the form factor is made of: it is summed as a series there.
+    """
+    w = (P0 - Q0)[:, None, :] + s[..., None] * a[:, None, :]
+    c = np.einsum("mpx,mx->mp", w, b)
+    h = np.linalg.norm(np.cross(w, b[:, None, :]), axis=2)
+    r2 = ref[:, None] ** 2
+
+    def g(x):
+        return 0.5 * _xlogy(x, (x * x + h * h) / r2) + _h_atan_minus_x(x, h)
+
+    return g(L2[:, None] - c) - g(-c)
+
+
+def _h_atan_minus_x(x, h):
+    """h atan(x / h) - x, accurate also where |x| << h."""
+    small = np.abs(x) < 0.125 * h
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.where(small, x / np.where(h > 0, h, 1.0), 0.0)
+    z2 = z * z
+    # atan z - z = z sum_k>=1 (-1)^k z^2k / (2k + 1), in Horner form; 14 terms reach double
+    # precision at |z| = 1/8
+    series = np.zeros_like(z)
+    for k in range(14, 0, -1):
+        series = z2 * ((-1) ** k / (2 * k + 1) + series)
+    return np.where(small, h * z * series, h * np.arctan2(x, h) - x)
+
+
+def _xlogy(x, y):
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(x == 0, 0.0, x * np.log(np.where(y > 0, y, 1.0)))
+
+
+def point_to_polygon(points: np.ndarray, normals: np.ndarray, polygons: np.ndarray) -> np.ndarray:
+    """Form factor from differential areas to polygons (Lambert's contour formula).
+
+    Parameters
+    ----------
+    points, normals : (b, 3) float
+        Where the differential areas are and which way they face.
+    polygons : (b, k, 3) float
+        Counter-clockwise seen from the side their normal points to. The part behind the
+        differential area's plane is clipped off.
+
+    Returns
+    -------
+    (b,) float
+    """
+    poly = clip_to_front(polygons, points, normals)
+    r = poly - points[:, None, :]
+    nxt = np.roll(r, -1, axis=1)
+    cross = np.cross(r, nxt)
+    norm = np.linalg.norm(cross, axis=2)
+    angle = np.arctan2(norm, np.einsum("bkx,bkx->bk", r, nxt))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        term = np.where(norm > 0, angle * np.einsum("bkx,bx->bk", cross, normals) / norm, 0.0)
+    return -term.sum(axis=1) / (2 * math.pi)
+
+
+def point_to_point(x_i, n_i, x_j, n_j):
+    """The form-factor kernel between two differential areas, cos_i cos_j / (pi r^2).
+
+    The definition itself, for teaching and as an independent check: integrate it over both
+    patches (``kernel_quadrature``) and it converges to ``polygon_to_polygon``.
+    """
+    d = x_j - x_i
+    r2 = np.einsum("...x,...x->...", d, d)
+    cos_i = np.einsum("...x,...x->...", d, n_i) / np.sqrt(r2)
+    cos_j = -np.einsum("...x,...x->...", d, n_j) / np.sqrt(r2)
+    return np.maximum(cos_i, 0) * np.maximum(cos_j, 0) / (math.pi * r2)
+
+
+def kernel_quadrature(poly_i: np.ndarray, poly_j: np.ndarray, order: int = 3) -> np.ndarray:
+    """A_i F_ij by Gauss quadrature of ``point_to_point`` over both polygons.
+
+    Exact in the limit; accurate to about (size / distance)^(2 order) for polygons far apart,
+    where the contour integral's terms cancel to a few digits. No clipping: use it only for
+    polygons wholly in front of each other.
+
+    Parameters
+    ----------
+    poly_i, poly_j : (b, k, 3) float
+    order : int
+        Gauss points per direction on each triangle of each polygon's fan.
+    """
+    xi, ni, wi = _area_rule(poly_i, order)
+    xj, nj, wj = _area_rule(poly_j, order)
+    kernel = point_to_point(xi[:, :, None], ni[:, None, None], xj[:, None, :], nj[:, None, None])
+    return np.einsum("bp,bpq,bq->b", wi, kernel, wj)
+
+
+def _area_rule(polygons, order):
+    """Points (b, p, 3), unit normals (b, 3) and weights (b, p) integrating over polygons
+    (a fan of triangles from the first corner, each by a collapsed Gauss product rule)."""
+    x, w = _gauss(order)
+    u, v = np.meshgrid(x, x, indexing="ij")
+    wu = np.outer(w, w) * u                      # Jacobian of the collapse: 2 area * u
+    u, v, wu = u.ravel(), v.ravel(), wu.ravel()
+    v0 = polygons[:, :1]
+    v1, v2 = polygons[:, 1:-1], polygons[:, 2:]
+    pts = v0[:, :, None] + u[None, None, :, None] * ((1 - v)[None, None, :, None] * (v1 - v0)[:, :, None]
+                                                     + v[None, None, :, None] * (v2 - v0)[:, :, None])
+    cross = np.cross(v1 - v0, v2 - v0)           # (b, k - 2, 3): twice the fan triangles' areas
+    double_area = np.linalg.norm(cross, axis=2)
+    weights = double_area[:, :, None] * wu[None, None, :]
+    normal = cross.sum(axis=1)
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    b = len(polygons)
+    return pts.reshape(b, -1, 3), normal, weights.reshape(b, -1)
