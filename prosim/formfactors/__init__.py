@@ -12,8 +12,12 @@ import numpy as np
 from ..records import FormFactors, Patches
 from .analytic import Analytic
 from .base import FormFactorError, FormFactorMethod
+from .hemicube import Hemicube
+from .hybrid import Hybrid
+from .nusselt import Nusselt
+from .raycast import RayCast
 
-METHODS: dict[str, type[FormFactorMethod]] = {cls.name: cls for cls in (Analytic,)}
+METHODS: dict[str, type[FormFactorMethod]] = {cls.name: cls for cls in (Analytic, Hemicube, Hybrid, Nusselt, RayCast)}
 DEFAULT_METHOD = "analytic"
 
 

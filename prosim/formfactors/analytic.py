@@ -77,34 +77,57 @@ class Analytic(FormFactorMethod):
         return out, counts
 
     def _exchange(self, patches, i, j):
-        """(len(i),) A_i F_ij for pairs of distinct patches, and the number computed."""
-        poly = patches.polygons()
-        normals, centroids = patches.normals, patches.centroids
-        pi, pj = poly[i], poly[j]
-        size = float(np.ptp(patches.vertices, axis=0).max())
-        eps = 1e-12 * size
-        # signed heights of each polygon's corners over the other's plane
-        hj = np.einsum("bkx,bx->bk", pj - centroids[i][:, None], normals[i])
-        hi = np.einsum("bkx,bx->bk", pi - centroids[j][:, None], normals[j])
-        sees = (hj.max(axis=1) > eps) & (hi.max(axis=1) > eps)
-        out = np.zeros(len(i))
-        if not sees.any():
-            return out, 0
-        idx = np.flatnonzero(sees)
-        whole = (hj[idx].min(axis=1) >= -eps) & (hi[idx].min(axis=1) >= -eps)
-        radius = np.maximum(np.linalg.norm(pi[idx] - centroids[i[idx]][:, None], axis=2).max(axis=1),
-                            np.linalg.norm(pj[idx] - centroids[j[idx]][:, None], axis=2).max(axis=1))
-        gap = np.linalg.norm(centroids[i[idx]] - centroids[j[idx]], axis=1)
-        far = whole & (gap > 2 * self.far_ratio * radius)
-        if far.any():
-            f = idx[far]
-            out[f] = kernel_quadrature(pi[f], pj[f], order=3)
-        near = idx[~far & whole]
-        if len(near):
-            out[near] = polygon_to_polygon(pi[near], pj[near])
-        cut = idx[~whole]  # one straddles the other's plane: keep the parts in front
-        if len(cut):
-            a = clip_to_front(pi[cut], centroids[j[cut]], normals[j[cut]])
-            b = clip_to_front(pj[cut], centroids[i[cut]], normals[i[cut]])
-            out[cut] = polygon_to_polygon(a, b)
-        return np.maximum(out, 0.0), int(sees.sum())
+        return unoccluded_exchange(patches, i, j, self.far_ratio)
+
+
+def unoccluded_exchange(patches, i, j, far_ratio=50.0, back=False):
+    """A_i F_ij for pairs of distinct patches, ignoring occlusion, and how many pairs see
+    each other.
+
+    Parameters
+    ----------
+    patches : Patches
+    i, j : (b,) int
+    far_ratio : float
+        Pairs farther apart than this times their larger diameter use kernel quadrature.
+    back : bool
+        From the back of patch i (its normal turned round): what a transmitting patch
+        sends through itself.
+
+    Returns
+    -------
+    (b,) float, int
+    """
+    poly = patches.polygons()
+    normals, centroids = patches.normals, patches.centroids
+    pi, pj = poly[i], poly[j]
+    ni = normals[i]
+    if back:
+        pi, ni = pi[:, ::-1], -ni
+    size = float(np.ptp(patches.vertices, axis=0).max())
+    eps = 1e-12 * size
+    # signed heights of each polygon's corners over the other's plane
+    hj = np.einsum("bkx,bx->bk", pj - centroids[i][:, None], ni)
+    hi = np.einsum("bkx,bx->bk", pi - centroids[j][:, None], normals[j])
+    sees = (hj.max(axis=1) > eps) & (hi.max(axis=1) > eps)
+    out = np.zeros(len(i))
+    if not sees.any():
+        return out, 0
+    idx = np.flatnonzero(sees)
+    whole = (hj[idx].min(axis=1) >= -eps) & (hi[idx].min(axis=1) >= -eps)
+    radius = np.maximum(np.linalg.norm(pi[idx] - centroids[i[idx]][:, None], axis=2).max(axis=1),
+                        np.linalg.norm(pj[idx] - centroids[j[idx]][:, None], axis=2).max(axis=1))
+    gap = np.linalg.norm(centroids[i[idx]] - centroids[j[idx]], axis=1)
+    far = whole & (gap > 2 * far_ratio * radius)
+    if far.any():
+        f = idx[far]
+        out[f] = kernel_quadrature(pi[f], pj[f], order=3)
+    near = idx[~far & whole]
+    if len(near):
+        out[near] = polygon_to_polygon(pi[near], pj[near])
+    cut = idx[~whole]  # one straddles the other's plane: keep the parts in front
+    if len(cut):
+        a = clip_to_front(pi[cut], centroids[j[cut]], normals[j[cut]])
+        b = clip_to_front(pj[cut], centroids[i[cut]], ni[cut])
+        out[cut] = polygon_to_polygon(a, b)
+    return np.maximum(out, 0.0), int(sees.sum())

@@ -1,0 +1,134 @@
+"""``hemicube``: Cohen & Greenberg (1985), the hemicube.
+
+Half a cube of side 2 is set over a point of the patch, its faces cut into cells; each cell
+carries its *delta form factor*, the form factor from the point to the cell, and the item
+buffer records which patch each cell sees first. Summing the delta form factors of the cells
+that see patch j gives F_ij. Here the item buffer is filled by one Embree ray through the
+centre of each cell (the depth test is the ray's first hit), and the delta form factors are
+the exact point-to-square factors (Lambert's formula), so they sum to exactly 1 where the
+original's cell-centre approximation sums to about 1.
+
+Parameters
+----------
+resolution : int, default 64 (16 with PROSIM_QUICK=1)
+    Cells along a side of the top face (the side faces have resolution / 2 rows).
+sample_order : int, default 0
+    0: one hemicube at the patch centre (the original). k >= 1: k x k Gauss points per
+    triangle of the patch, each with its own hemicube, weighted by area: the fix for
+    patches close to each other (the centre-point assumption fails there).
+rotate : bool, default False
+    Turn each hemicube by a random angle about the normal (the fix for aliasing).
+seed : int, default 0
+    Seed of the rotations.
+
+Accuracy (declared): the error falls as resolution^-2 for distant patches (cell size), and
+the centre-point error (two unit squares at unit distance: 0.2395 instead of 0.19982)
+falls as sample_order^-2; rows sum to 1 in a closed scene by construction (to rounding).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import ClassVar
+
+import numpy as np
+
+from .base import FormFactorError, FormFactorMethod, quick
+from .polygons import point_to_polygon
+from .sampling import sample_points, tangent_frames
+from .visibility import Visibility
+
+RAYS_PER_BATCH = 1 << 20
+
+
+@lru_cache(maxsize=8)
+def hemicube_cells(resolution: int):
+    """Directions (c, 3) through the cell centres (local frame, z = normal) and their exact
+    delta form factors (c,), summing to 1."""
+    edges = np.linspace(-1, 1, resolution + 1)
+    side = np.linspace(0, 1, resolution // 2 + 1)
+    squares, centres = [], []
+    for a in range(resolution):
+        for b in range(resolution):
+            x0, x1, y0, y1 = edges[a], edges[a + 1], edges[b], edges[b + 1]
+            squares.append([[x0, y0, 1], [x0, y1, 1], [x1, y1, 1], [x1, y0, 1]])
+    for axis, sign in ((0, 1), (0, -1), (1, 1), (1, -1)):
+        for a in range(resolution):
+            for b in range(resolution // 2):
+                u0, u1, z0, z1 = edges[a], edges[a + 1], side[b], side[b + 1]
+                corners = np.array([[u0, z0], [u1, z0], [u1, z1], [u0, z1]])
+                sq = np.zeros((4, 3))
+                sq[:, axis] = sign
+                sq[:, 1 - axis] = corners[:, 0]
+                sq[:, 2] = corners[:, 1]
+                squares.append(sq)
+    squares = np.array(squares, dtype=float)
+    # each square counter-clockwise seen from the origin (its normal pointing back at it)
+    normal = np.cross(squares[:, 1] - squares[:, 0], squares[:, 2] - squares[:, 0])
+    centre = squares.mean(axis=1)
+    flip = np.einsum("cx,cx->c", normal, centre) > 0
+    squares[flip] = squares[flip, ::-1]
+    n = len(squares)
+    delta = point_to_polygon(np.zeros((n, 3)), np.tile([0.0, 0, 1], (n, 1)), squares)
+    directions = centre / np.linalg.norm(centre, axis=1)[:, None]
+    return directions, delta
+
+
+@dataclass(frozen=True)
+class Hemicube(FormFactorMethod):
+    resolution: int = field(default_factory=lambda: 16 if quick() else 64)
+    sample_order: int = 0
+    rotate: bool = False
+    seed: int = 0
+
+    name: ClassVar[str] = "hemicube"
+    handles_occlusion: ClassVar[bool] = True
+
+    def __post_init__(self):
+        if not (isinstance(self.resolution, (int, np.integer)) and self.resolution >= 2
+                and self.resolution % 2 == 0):
+            raise FormFactorError(f"hemicube: resolution is {self.resolution!r}; give an even "
+                                  "integer >= 2 (cells along the top face)")
+        if not (isinstance(self.sample_order, (int, np.integer)) and 0 <= self.sample_order <= 16):
+            raise FormFactorError(f"hemicube: sample_order is {self.sample_order!r}; give 0 "
+                                  "(the centre) to 16")
+
+    def _rows(self, patches, rows):
+        return hemicube_rows(patches, rows, self.resolution, self.sample_order, self.rotate,
+                             self.seed, facing=1.0)
+
+
+def hemicube_rows(patches, rows, resolution, sample_order, rotate, seed, facing,
+                  per_point=False):
+    """(len(rows), n) form factors by hemicubes over sample points of the given patches;
+    ``facing`` = -1 puts the hemicubes behind the patches (transmission). With
+    ``per_point``, the (len(rows), p, n) factors of each sample point, unweighted, and the
+    points' weights (len(rows), p)."""
+    vis = Visibility.of(patches)
+    directions, delta = hemicube_cells(resolution)
+    points, weights = sample_points(patches, rows, sample_order)
+    b, p = weights.shape
+    angles = None
+    if rotate:
+        angles = np.random.default_rng([seed, 0x6865]).uniform(0, 2 * np.pi, patches.n)[rows]
+    frames = tangent_frames(facing * patches.normals[rows], angles)          # (b, 3, 3)
+    out = np.zeros((b, p, patches.n))
+    start_rays = vis.rays
+    per_row = p * len(directions)
+    step = max(1, RAYS_PER_BATCH // per_row)
+    for k in range(0, b, step):
+        sl = slice(k, k + step)
+        world = np.einsum("cl,blx->bcx", directions, frames[sl])            # (b', c, 3)
+        origins = points[sl] + vis.offset * facing * patches.normals[rows[sl]][:, None, :]
+        o = np.repeat(origins, len(directions), axis=1).reshape(-1, 3)
+        d = np.tile(world, (1, p, 1)).reshape(-1, 3)
+        hit = vis.first_patch(o, d).reshape(len(world), p, len(directions))
+        w = np.broadcast_to(delta[None, None, :], hit.shape)
+        row_index = np.broadcast_to(np.arange(len(world))[:, None, None], hit.shape)
+        point_index = np.broadcast_to(np.arange(p)[None, :, None], hit.shape)
+        ok = (hit >= 0) & (hit != rows[sl][:, None, None])
+        np.add.at(out[sl], (row_index[ok], point_index[ok], hit[ok]), w[ok])
+    counts = {"rays": vis.rays - start_rays, "cells": len(directions) * p * b}
+    if per_point:
+        return out, weights, counts
+    return np.einsum("bpn,bp->bn", out, weights), counts

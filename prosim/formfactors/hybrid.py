@@ -1,0 +1,84 @@
+"""``hybrid``: Baum, Rushmeier & Winget (1989), hemicube visibility with analytic form factors.
+
+The hemicube's error is worst for patches close to each other (its centre-point and
+finite-cell assumptions fail there), and there the exact point-to-polygon factor is cheap.
+So, from sample points of each patch:
+
+* close pairs (centres nearer than ``switch_ratio`` times the larger patch size): the inner
+  integral is done analytically (Lambert's formula), weighted by the visible fraction of the
+  other patch that the point's hemicube item buffer reports (cells hitting it, over what it
+  would cover unoccluded);
+* distant pairs: the plain hemicube.
+
+Parameters
+----------
+resolution : int, default 64 (16 with PROSIM_QUICK=1)
+    Hemicube cells along the top face.
+sample_order : int, default 1
+    k x k Gauss points per triangle of the patch (0: the centre only).
+switch_ratio : float, default 2.0
+    Pairs closer than this many patch sizes (square root of the larger area) are close.
+rotate : bool, default False
+seed : int, default 0
+
+Accuracy (declared): close pairs as accurate as the sample points' quadrature (Gauss, fast)
+and the visibility estimate; distant pairs as the hemicube. Rows no longer sum to 1 exactly.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+
+from .base import FormFactorError, FormFactorMethod, quick
+from .hemicube import hemicube_rows
+from .polygons import point_to_polygon
+from .sampling import sample_points
+
+
+@dataclass(frozen=True)
+class Hybrid(FormFactorMethod):
+    resolution: int = field(default_factory=lambda: 16 if quick() else 64)
+    sample_order: int = 1
+    switch_ratio: float = 2.0
+    rotate: bool = False
+    seed: int = 0
+
+    name: ClassVar[str] = "hybrid"
+    handles_occlusion: ClassVar[bool] = True
+
+    def __post_init__(self):
+        if not (isinstance(self.resolution, (int, np.integer)) and self.resolution >= 2
+                and self.resolution % 2 == 0):
+            raise FormFactorError(f"hybrid: resolution is {self.resolution!r}; give an even "
+                                  "integer >= 2")
+        if not (isinstance(self.sample_order, (int, np.integer)) and 0 <= self.sample_order <= 16):
+            raise FormFactorError(f"hybrid: sample_order is {self.sample_order!r}; give 0 to 16")
+        if not self.switch_ratio >= 0:
+            raise FormFactorError(f"hybrid: switch_ratio is {self.switch_ratio!r}; give a "
+                                  "distance in patch sizes >= 0 (0: plain hemicube)")
+
+    def _rows(self, patches, rows):
+        per_point, weights, counts = hemicube_rows(
+            patches, rows, self.resolution, self.sample_order, self.rotate, self.seed,
+            facing=1.0, per_point=True)
+        out = np.einsum("bpn,bp->bn", per_point, weights)
+        size = np.sqrt(patches.areas)
+        gap = np.linalg.norm(patches.centroids[rows][:, None] - patches.centroids[None], axis=2)
+        close = gap < self.switch_ratio * np.maximum(size[rows][:, None], size[None, :])
+        close[np.arange(len(rows)), rows] = False
+        r, j = np.nonzero(close)
+        if len(r):
+            points, _ = sample_points(patches, rows, self.sample_order)
+            p = points.shape[1]
+            x = points[r].reshape(-1, 3)                                 # (pairs * p, 3)
+            normal = np.repeat(patches.normals[rows][r], p, axis=0)
+            polygon = np.repeat(patches.polygons(j), p, axis=0)
+            exact = point_to_polygon(x, normal, polygon).reshape(len(r), p)
+            seen = per_point[r, :, j]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                visible = np.where(exact > 0, np.clip(seen / exact, 0, 1), 0.0)
+            out[r, j] = (weights[r] * exact * visible).sum(axis=1)
+            counts["analytic pairs"] = len(r)
+        return out, counts

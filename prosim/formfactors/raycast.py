@@ -1,0 +1,124 @@
+"""``raycast``: area-to-area Monte Carlo with ray-cast visibility (Wallace et al. 1989 style).
+
+For every pair of patches that face each other, ``samples`` jittered stratified point pairs
+(one point on each patch) are joined by rays through the scene (Embree); each ray says
+whether its two points see each other. That gives partial occlusion, never all or nothing.
+Two estimators:
+
+* ``"visibility"`` (default): the exact unoccluded factor (``analytic``) times the visible
+  fraction of the pair, each ray weighted by the form-factor kernel at its two points
+  (a ratio estimator). Exact where nothing blocks; where something does, the error is
+  that of the visible fraction, ~ samples^-3/4 for stratified samples across a shadow edge.
+* ``"wallace"``: the plain Monte Carlo estimate of the double area integral, with Wallace's
+  disc approximation A_j / (pi r^2 + A_j / samples) for each sample, as in the paper. Biased
+  for patches that are close compared with their size; shown for teaching.
+
+Parameters
+----------
+samples : int, default 16 (4 with PROSIM_QUICK=1)
+    Ray pairs per patch pair (rounded up to a square of strata).
+estimator : {"visibility", "wallace"}
+seed : int, default 0
+
+Reciprocity holds exactly: each pair is sampled once, and visibility is symmetric.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+
+from .analytic import unoccluded_exchange
+from .base import FormFactorError, FormFactorMethod, quick
+from .polygons import point_to_point
+from .sampling import hashed_uniform, stratified_points
+from .visibility import Visibility
+
+PAIRS_PER_BATCH = 20_000
+ESTIMATORS = ("visibility", "wallace")
+
+
+@dataclass(frozen=True)
+class RayCast(FormFactorMethod):
+    samples: int = field(default_factory=lambda: 4 if quick() else 16)
+    estimator: str = "visibility"
+    seed: int = 0
+
+    name: ClassVar[str] = "raycast"
+    handles_occlusion: ClassVar[bool] = True
+
+    def __post_init__(self):
+        if not (isinstance(self.samples, (int, np.integer)) and self.samples >= 1):
+            raise FormFactorError(f"raycast: samples is {self.samples!r}; give an integer >= 1")
+        if self.estimator not in ESTIMATORS:
+            raise FormFactorError(f"raycast: estimator {self.estimator!r} is not one of "
+                                  f"{', '.join(ESTIMATORS)}")
+
+    def _matrix(self, patches, progress):
+        from tqdm import tqdm
+
+        n = patches.n
+        i, j = np.triu_indices(n, k=1)
+        exchange = np.zeros((n, n))
+        counts = {"pairs": 0, "rays": 0}
+        for start in tqdm(range(0, len(i), PAIRS_PER_BATCH), desc="form factors (raycast)",
+                          disable=not progress, unit="batch"):
+            bi, bj = i[start:start + PAIRS_PER_BATCH], j[start:start + PAIRS_PER_BATCH]
+            values, c = self._exchange(patches, bi, bj)
+            exchange[bi, bj] = values
+            for key in counts:
+                counts[key] += c[key]
+        exchange = exchange + exchange.T
+        return exchange / patches.areas[:, None], counts
+
+    def _rows(self, patches, rows):
+        n = patches.n
+        out = np.zeros((len(rows), n))
+        counts = {"pairs": 0, "rays": 0}
+        for k, i in enumerate(rows):
+            j = np.delete(np.arange(n), i)
+            lo, hi = np.minimum(i, j), np.maximum(i, j)  # the same samples as the matrix
+            values, c = self._exchange(patches, lo, hi)
+            out[k, j] = values / patches.areas[i]
+            for key in counts:
+                counts[key] += c[key]
+        return out, counts
+
+    def _exchange(self, patches, i, j):
+        """A_i F_ij for pairs i < j (each pair's samples depend only on the pair)."""
+        unoccluded, _ = unoccluded_exchange(patches, i, j)
+        out = np.zeros(len(i))
+        live = np.flatnonzero(unoccluded > 0)
+        if not len(live):
+            return out, {"pairs": 0, "rays": 0}
+        i, j = i[live], j[live]
+        vis = Visibility.of(patches)
+        # samples are a fixed function of (seed, i, j): rows and matrix agree exactly
+        m = int(np.ceil(np.sqrt(self.samples))) ** 2
+        k = np.arange(m)[None, :, None]
+        axis = np.arange(4)[None, None, :]
+        jitter = hashed_uniform(self.seed, i[:, None, None], j[:, None, None], k, axis)
+        x, wx = stratified_points(patches, i, jitter[..., :2])
+        # the strata of j in another order, so paired samples do not line up
+        order = np.argsort(hashed_uniform(self.seed + 1, i[:, None], j[:, None], k[..., 0]), axis=1)
+        y, wy = stratified_points(patches, j, jitter[..., 2:])
+        y, wy = np.take_along_axis(y, order[..., None], 1), np.take_along_axis(wy, order, 1)
+        ni, nj = patches.normals[i][:, None, :], patches.normals[j][:, None, :]
+        origins = x + vis.offset * ni
+        targets = y + vis.offset * nj
+        seen = vis.unblocked(origins.reshape(-1, 3), targets.reshape(-1, 3)).reshape(len(i), m)
+        kernel = point_to_point(x, np.broadcast_to(ni, x.shape), y, np.broadcast_to(nj, y.shape))
+        weight = wx * wy * kernel
+        if self.estimator == "visibility":
+            total = weight.sum(axis=1)
+            fraction = np.where(total > 0, (weight * seen).sum(axis=1) / np.where(total > 0, total, 1), 1.0)
+            out[live] = unoccluded[live] * fraction
+        else:
+            d2 = np.einsum("bpx,bpx->bp", y - x, y - x)
+            cos = kernel * math.pi * d2  # cos_i cos_j
+            area_j = patches.areas[j][:, None]
+            per_sample = cos * area_j / (math.pi * d2 + area_j / m)
+            out[live] = patches.areas[i] * (wx * seen * per_sample).sum(axis=1)
+        return out, {"pairs": len(i), "rays": int(seen.size)}
