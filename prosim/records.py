@@ -392,6 +392,10 @@ class FormFactors:
         ``seconds`` and method-specific counts (``pairs``, ``rays``, ``cells``), ``bytes``.
     repairs : tuple of str
         Explicit repairs applied after computing (none unless asked for).
+    back : (n, n) float or None
+        Transmission form factors T_ij (Rushmeier & Torrance 1987): from the back of patch i
+        (where light comes through it) to j; rows of patches that transmit nothing are 0.
+        Equation (4) of the original paper: B_i = E_i + sum_j (rho_i F_ij + tau_i T_ij) B_j.
     """
 
     matrix: np.ndarray
@@ -400,9 +404,15 @@ class FormFactors:
     parameters: Mapping = field(default_factory=dict)
     cost: Mapping = field(default_factory=dict)
     repairs: tuple[str, ...] = ()
+    back: np.ndarray | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "matrix", _frozen(self.matrix, float))
+        if self.back is not None:
+            object.__setattr__(self, "back", _frozen(self.back, float))
+            if self.back.shape != self.matrix.shape:
+                raise ValueError(f"back factors have shape {self.back.shape}, expected "
+                                 f"{self.matrix.shape}")
         object.__setattr__(self, "areas", _frozen(self.areas, float))
         object.__setattr__(self, "parameters", dict(self.parameters))
         object.__setattr__(self, "cost", dict(self.cost))
@@ -432,19 +442,21 @@ class FormFactors:
         sums = self.row_sums()
         matrix = self.matrix / np.where(sums > 0, sums, 1.0)[:, None]
         return FormFactors(matrix, self.areas, self.method, self.parameters, self.cost,
-                           self.repairs + ("rows normalised",))
+                           self.repairs + ("rows normalised",), self.back)
 
     def with_reciprocity(self) -> "FormFactors":
         """A repaired copy with A_i F_ij = A_j F_ji (the average of the two estimates)."""
         exchange = self.areas[:, None] * self.matrix
         exchange = (exchange + exchange.T) / 2
         return FormFactors(exchange / self.areas[:, None], self.areas, self.method,
-                           self.parameters, self.cost, self.repairs + ("reciprocity enforced",))
+                           self.parameters, self.cost, self.repairs + ("reciprocity enforced",),
+                           self.back)
 
     def save(self, path) -> None:
         """Write an ``.npz`` (matrix, areas, and the method, parameters, cost as JSON)."""
         import json
-        np.savez_compressed(path, matrix=self.matrix, areas=self.areas,
+        extra = {} if self.back is None else {"back": self.back}
+        np.savez_compressed(path, matrix=self.matrix, areas=self.areas, **extra,
                             info=json.dumps({"method": self.method, "parameters": self.parameters,
                                              "cost": self.cost, "repairs": list(self.repairs)}))
 
@@ -453,8 +465,9 @@ class FormFactors:
         import json
         with np.load(path) as data:
             info = json.loads(str(data["info"]))
+            back = data["back"] if "back" in data.files else None
             return cls(data["matrix"], data["areas"], info["method"], info["parameters"],
-                       info["cost"], tuple(info["repairs"]))
+                       info["cost"], tuple(info["repairs"]), back)
 
 
 def polygon_geometry(vertices: np.ndarray, corners: np.ndarray):

@@ -15,7 +15,13 @@ import tracemalloc
 import numpy as np
 
 # knob settings benchmarked per method (the registry decides which methods exist)
-SETTINGS = {"analytic": [{}]}
+SETTINGS = {
+    "analytic": [{}],
+    "hemicube": [{"resolution": 32}, {"resolution": 64}, {"resolution": 64, "sample_order": 2}],
+    "hybrid": [{"resolution": 64}, {"resolution": 64, "sample_order": 2}],
+    "nusselt": [{"points": 1, "rays": 1024}, {"points": 4, "rays": 1024}],
+    "raycast": [{"samples": 4}, {"samples": 16}],
+}
 
 
 def _cube(n, inner=None):

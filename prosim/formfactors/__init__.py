@@ -41,9 +41,11 @@ def get_method(method: str | FormFactorMethod = DEFAULT_METHOD, **knobs) -> Form
 
 
 def form_factors(patches: Patches, method: str | FormFactorMethod = DEFAULT_METHOD,
-                 progress: bool = False, **knobs) -> FormFactors:
-    """The (n, n) form-factor matrix of ``patches`` by ``method`` (see ``METHODS``)."""
-    return get_method(method, **knobs).matrix(patches, progress=progress)
+                 progress: bool = False, back="auto", **knobs) -> FormFactors:
+    """The (n, n) form-factor matrix of ``patches`` by ``method`` (see ``METHODS``), and the
+    transmission factors of the patches that transmit (``back``, see
+    :meth:`FormFactorMethod.matrix`)."""
+    return get_method(method, **knobs).matrix(patches, progress=progress, back=back)
 
 
 def view_factor(emitter, receiver, obstacles=(), method: str = DEFAULT_METHOD, **knobs) -> float:

@@ -76,6 +76,18 @@ class Analytic(FormFactorMethod):
             counts["pairs"] += c
         return out, counts
 
+    def _back_rows(self, patches, rows):
+        n = patches.n
+        out = np.zeros((len(rows), n))
+        counts = {"pairs": 0}
+        for k, i in enumerate(rows):
+            j = np.delete(np.arange(n), i)
+            values, c = unoccluded_exchange(patches, np.full(len(j), i), j, self.far_ratio,
+                                            back=True)
+            out[k, j] = values / patches.areas[i]
+            counts["pairs"] += c
+        return out, counts
+
     def _exchange(self, patches, i, j):
         return unoccluded_exchange(patches, i, j, self.far_ratio)
 

@@ -37,14 +37,38 @@ class FormFactorMethod:
     exact_unoccluded: ClassVar[bool] = False
     needs_planar: ClassVar[bool] = True
 
-    def matrix(self, patches: Patches, progress: bool = False) -> FormFactors:
-        """All form factors F_ij, (n, n)."""
+    def matrix(self, patches: Patches, progress: bool = False, back="auto") -> FormFactors:
+        """All form factors F_ij, (n, n).
+
+        ``back``: also the transmission factors T_ij from the back of every patch that
+        transmits light ("auto": when some patch does; True: every patch; False: none).
+        """
         self._check(patches)
         start = time.perf_counter()
         matrix, counts = self._matrix(patches, progress)
+        behind = None
+        if back not in (True, False, "auto"):
+            raise FormFactorError(f"back is {back!r}; give True, False or 'auto'")
+        rows = np.arange(patches.n) if back is True else \
+            np.flatnonzero(patches.transmittance.max(axis=1) > 0) if back == "auto" else []
+        if len(rows):
+            behind = np.zeros_like(matrix)
+            for block in np.array_split(rows, max(1, len(rows) // 64)):
+                behind[block], c = self._back_rows(patches, block)
+                for key, value in c.items():
+                    counts[f"back {key}"] = counts.get(f"back {key}", 0) + value
         seconds = time.perf_counter() - start
-        cost = {"seconds": seconds, "bytes": int(matrix.nbytes), **counts}
-        return FormFactors(matrix, patches.areas, self.name, self.parameters(), cost)
+        nbytes = int(matrix.nbytes) + (0 if behind is None else int(behind.nbytes))
+        cost = {"seconds": seconds, "bytes": nbytes, **counts}
+        return FormFactors(matrix, patches.areas, self.name, self.parameters(), cost,
+                           back=behind)
+
+    def back_row(self, patches: Patches, i: int) -> np.ndarray:
+        """(n,) float: T_ij, from the back of patch ``i`` (transmission)."""
+        self._check(patches)
+        if not 0 <= int(i) < patches.n:
+            raise FormFactorError(f"patch index {i} is out of range: there are {patches.n} patches")
+        return self._back_rows(patches, np.array([int(i)]))[0][0]
 
     def row(self, patches: Patches, i: int) -> np.ndarray:
         """(n,) float: F_ij for every j, from patch ``i``."""
@@ -59,6 +83,10 @@ class FormFactorMethod:
     # to implement ---------------------------------------------------------------------
     def _rows(self, patches: Patches, rows: np.ndarray) -> tuple[np.ndarray, dict]:
         """((len(rows), n) float form factors from the given patches, cost counts)."""
+        raise NotImplementedError
+
+    def _back_rows(self, patches: Patches, rows: np.ndarray) -> tuple[np.ndarray, dict]:
+        """((len(rows), n) float transmission factors from the backs of the patches, counts)."""
         raise NotImplementedError
 
     def _matrix(self, patches: Patches, progress: bool) -> tuple[np.ndarray, dict]:

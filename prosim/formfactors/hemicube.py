@@ -97,6 +97,11 @@ class Hemicube(FormFactorMethod):
         return hemicube_rows(patches, rows, self.resolution, self.sample_order, self.rotate,
                              self.seed, facing=1.0)
 
+    def _back_rows(self, patches, rows):
+        """The hemicube set behind the patch (Rushmeier & Torrance 1987)."""
+        return hemicube_rows(patches, rows, self.resolution, self.sample_order, self.rotate,
+                             self.seed, facing=-1.0)
+
 
 def hemicube_rows(patches, rows, resolution, sample_order, rotate, seed, facing,
                   per_point=False):
@@ -122,7 +127,7 @@ def hemicube_rows(patches, rows, resolution, sample_order, rotate, seed, facing,
         origins = points[sl] + vis.offset * facing * patches.normals[rows[sl]][:, None, :]
         o = np.repeat(origins, len(directions), axis=1).reshape(-1, 3)
         d = np.tile(world, (1, p, 1)).reshape(-1, 3)
-        hit = vis.first_patch(o, d).reshape(len(world), p, len(directions))
+        hit = vis.first_patch(o, d, through_back_faces=facing < 0).reshape(len(world), p, len(directions))
         w = np.broadcast_to(delta[None, None, :], hit.shape)
         row_index = np.broadcast_to(np.arange(len(world))[:, None, None], hit.shape)
         point_index = np.broadcast_to(np.arange(p)[None, :, None], hit.shape)

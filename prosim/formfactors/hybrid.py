@@ -6,8 +6,8 @@ So, from sample points of each patch:
 
 * close pairs (centres nearer than ``switch_ratio`` times the larger patch size): the inner
   integral is done analytically (Lambert's formula), weighted by the visible fraction of the
-  other patch that the point's hemicube item buffer reports (cells hitting it, over what it
-  would cover unoccluded);
+  other patch: 1 where shadow rays to its centre and corners are all clear, else what the
+  point's hemicube item buffer reports (cells hitting it over the exact unoccluded factor);
 * distant pairs: the plain hemicube.
 
 Parameters
@@ -22,7 +22,9 @@ rotate : bool, default False
 seed : int, default 0
 
 Accuracy (declared): close pairs as accurate as the sample points' quadrature (Gauss, fast)
-and the visibility estimate; distant pairs as the hemicube. Rows no longer sum to 1 exactly.
+and the visibility estimate; distant pairs as the hemicube. Rows no longer sum to 1 exactly:
+within 2e-2 at the defaults in a closed scene, less with more sample points (the close pairs'
+point quadrature does not match the hemicube's cells exactly).
 """
 from __future__ import annotations
 
@@ -35,6 +37,7 @@ from .base import FormFactorError, FormFactorMethod, quick
 from .hemicube import hemicube_rows
 from .polygons import point_to_polygon
 from .sampling import sample_points
+from .visibility import Visibility
 
 
 @dataclass(frozen=True)
@@ -60,9 +63,15 @@ class Hybrid(FormFactorMethod):
                                   "distance in patch sizes >= 0 (0: plain hemicube)")
 
     def _rows(self, patches, rows):
+        return self._hybrid_rows(patches, rows, facing=1.0)
+
+    def _back_rows(self, patches, rows):
+        return self._hybrid_rows(patches, rows, facing=-1.0)
+
+    def _hybrid_rows(self, patches, rows, facing):
         per_point, weights, counts = hemicube_rows(
             patches, rows, self.resolution, self.sample_order, self.rotate, self.seed,
-            facing=1.0, per_point=True)
+            facing=facing, per_point=True)
         out = np.einsum("bpn,bp->bn", per_point, weights)
         size = np.sqrt(patches.areas)
         gap = np.linalg.norm(patches.centroids[rows][:, None] - patches.centroids[None], axis=2)
@@ -73,12 +82,32 @@ class Hybrid(FormFactorMethod):
             points, _ = sample_points(patches, rows, self.sample_order)
             p = points.shape[1]
             x = points[r].reshape(-1, 3)                                 # (pairs * p, 3)
-            normal = np.repeat(patches.normals[rows][r], p, axis=0)
+            normal = facing * np.repeat(patches.normals[rows][r], p, axis=0)
             polygon = np.repeat(patches.polygons(j), p, axis=0)
             exact = point_to_polygon(x, normal, polygon).reshape(len(r), p)
             seen = per_point[r, :, j]
             with np.errstate(divide="ignore", invalid="ignore"):
                 visible = np.where(exact > 0, np.clip(seen / exact, 0, 1), 0.0)
+            # the cell counts alias (a few per cent either way): where shadow rays to the
+            # other patch's centre and corners are all clear, it is wholly visible
+            clear = self._wholly_visible(patches, x, normal, j, p, facing)
+            visible = np.where(clear, 1.0, visible)
+            counts["shadow rays"] = int(clear.size * 5)
             out[r, j] = (weights[r] * exact * visible).sum(axis=1)
             counts["analytic pairs"] = len(r)
         return out, counts
+
+    @staticmethod
+    def _wholly_visible(patches, points, normals, j, p, facing):
+        """(pairs, p) bool: the centre and the (slightly inset) corners of patch j are all in
+        plain view of each point."""
+        vis = Visibility.of(patches)
+        poly = patches.polygons(j)
+        centre = patches.centroids[j][:, None, :]
+        targets = np.concatenate([centre, poly + 1e-3 * (centre - poly)], axis=1)  # (pairs, 5, 3)
+        targets = targets + vis.offset * patches.normals[j][:, None, :]
+        targets = np.repeat(targets, p, axis=0)                                  # (pairs * p, 5, 3)
+        origins = points + vis.offset * normals
+        clear = vis.unblocked(np.repeat(origins, 5, axis=0), targets.reshape(-1, 3),
+                              through_back_faces=facing < 0)
+        return clear.reshape(-1, p, 5).all(axis=2)

@@ -67,6 +67,9 @@ class Nusselt(FormFactorMethod):
     def _rows(self, patches, rows):
         return nusselt_rows(patches, rows, self.points, self.rays, self.seed, facing=1.0)
 
+    def _back_rows(self, patches, rows):
+        return nusselt_rows(patches, rows, self.points, self.rays, self.seed, facing=-1.0)
+
 
 def nusselt_rows(patches, rows, points, rays, seed, facing):
     """(len(rows), n) factors from cosine-distributed rays over stratified points;
@@ -76,7 +79,8 @@ def nusselt_rows(patches, rows, points, rays, seed, facing):
     m = int(np.ceil(np.sqrt(rays))) ** 2
     side = facing * patches.normals[rows]
     k = np.arange(p)[None, :, None]
-    jitter = hashed_uniform(seed, 0x4E55, rows[:, None, None], k, np.arange(2)[None, None, :])
+    jitter = hashed_uniform(seed, 0x4E55, int(facing < 0), rows[:, None, None], k,
+                            np.arange(2)[None, None, :])
     if p == 1:
         x, w = patches.centroids[rows][:, None, :], np.ones((len(rows), 1))
     else:
@@ -90,7 +94,8 @@ def nusselt_rows(patches, rows, points, rays, seed, facing):
         sl = slice(lo, lo + step)
         r = rows[sl]
         # stratified disc samples, a fresh jitter for every point of every patch
-        jit = hashed_uniform(seed, 0xD15C, r[:, None, None, None], np.arange(p)[None, :, None, None],
+        jit = hashed_uniform(seed, 0xD15C, int(facing < 0), r[:, None, None, None],
+                             np.arange(p)[None, :, None, None],
                              cell[None, None, :, None], np.arange(2)[None, None, None, :])
         dx, dy = concentric_disc((cell // s + jit[..., 0]) / s, (cell % s + jit[..., 1]) / s)
         dz = np.sqrt(np.maximum(0.0, 1 - dx * dx - dy * dy))          # lift to the hemisphere
@@ -99,7 +104,8 @@ def nusselt_rows(patches, rows, points, rays, seed, facing):
         world = np.einsum("bpml,blx->bpmx", local, frames)
         origins = x[sl] + vis.offset * side[sl][:, None, :]
         o = np.broadcast_to(origins[:, :, None, :], world.shape).reshape(-1, 3)
-        hit = vis.first_patch(o, world.reshape(-1, 3)).reshape(world.shape[:3])
+        hit = vis.first_patch(o, world.reshape(-1, 3),
+                              through_back_faces=facing < 0).reshape(world.shape[:3])
         weight = np.broadcast_to((w[sl] / m)[:, :, None], hit.shape)
         row_index = np.broadcast_to(np.arange(len(r))[:, None, None], hit.shape)
         ok = (hit >= 0) & (hit != r[:, None, None])

@@ -261,7 +261,8 @@ def point_to_polygon(points: np.ndarray, normals: np.ndarray, polygons: np.ndarr
         Where the differential areas are and which way they face.
     polygons : (b, k, 3) float
         Counter-clockwise seen from the side their normal points to. The part behind the
-        differential area's plane is clipped off.
+        differential area's plane is clipped off; a polygon whose back faces the point
+        gives 0.
 
     Returns
     -------
@@ -275,7 +276,8 @@ def point_to_polygon(points: np.ndarray, normals: np.ndarray, polygons: np.ndarr
     angle = np.arctan2(norm, np.einsum("bkx,bkx->bk", r, nxt))
     with np.errstate(divide="ignore", invalid="ignore"):
         term = np.where(norm > 0, angle * np.einsum("bkx,bx->bk", cross, normals) / norm, 0.0)
-    return -term.sum(axis=1) / (2 * math.pi)
+    # a polygon seen from behind comes out negative: it sends nothing to the point
+    return np.maximum(-term.sum(axis=1) / (2 * math.pi), 0.0)
 
 
 def point_to_point(x_i, n_i, x_j, n_j):

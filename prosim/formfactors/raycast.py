@@ -8,7 +8,8 @@ Two estimators:
 * ``"visibility"`` (default): the exact unoccluded factor (``analytic``) times the visible
   fraction of the pair, each ray weighted by the form-factor kernel at its two points
   (a ratio estimator). Exact where nothing blocks; where something does, the error is
-  that of the visible fraction, ~ samples^-3/4 for stratified samples across a shadow edge.
+  that of the visible fraction, ~ samples^-1/2 (the two patches' strata are paired at
+  random, so the pairs are not stratified in the four dimensions of the pair).
 * ``"wallace"``: the plain Monte Carlo estimate of the double area integral, with Wallace's
   disc approximation A_j / (pi r^2 + A_j / samples) for each sample, as in the paper. Biased
   for patches that are close compared with their size; shown for teaching.
@@ -86,9 +87,22 @@ class RayCast(FormFactorMethod):
                 counts[key] += c[key]
         return out, counts
 
-    def _exchange(self, patches, i, j):
-        """A_i F_ij for pairs i < j (each pair's samples depend only on the pair)."""
-        unoccluded, _ = unoccluded_exchange(patches, i, j)
+    def _back_rows(self, patches, rows):
+        n = patches.n
+        out = np.zeros((len(rows), n))
+        counts = {"pairs": 0, "rays": 0}
+        for k, i in enumerate(rows):
+            j = np.delete(np.arange(n), i)
+            values, c = self._exchange(patches, np.full(len(j), i), j, back=True)
+            out[k, j] = values / patches.areas[i]
+            for key in counts:
+                counts[key] += c[key]
+        return out, counts
+
+    def _exchange(self, patches, i, j, back=False):
+        """A_i F_ij for pairs i < j (each pair's samples depend only on the pair); with
+        ``back``, from the back of each patch i (through it: transmission)."""
+        unoccluded, _ = unoccluded_exchange(patches, i, j, back=back)
         out = np.zeros(len(i))
         live = np.flatnonzero(unoccluded > 0)
         if not len(live):
@@ -99,16 +113,19 @@ class RayCast(FormFactorMethod):
         m = int(np.ceil(np.sqrt(self.samples))) ** 2
         k = np.arange(m)[None, :, None]
         axis = np.arange(4)[None, None, :]
-        jitter = hashed_uniform(self.seed, i[:, None, None], j[:, None, None], k, axis)
+        jitter = hashed_uniform(self.seed, int(back), i[:, None, None], j[:, None, None], k, axis)
         x, wx = stratified_points(patches, i, jitter[..., :2])
         # the strata of j in another order, so paired samples do not line up
         order = np.argsort(hashed_uniform(self.seed + 1, i[:, None], j[:, None], k[..., 0]), axis=1)
         y, wy = stratified_points(patches, j, jitter[..., 2:])
         y, wy = np.take_along_axis(y, order[..., None], 1), np.take_along_axis(wy, order, 1)
         ni, nj = patches.normals[i][:, None, :], patches.normals[j][:, None, :]
+        if back:
+            ni = -ni
         origins = x + vis.offset * ni
         targets = y + vis.offset * nj
-        seen = vis.unblocked(origins.reshape(-1, 3), targets.reshape(-1, 3)).reshape(len(i), m)
+        seen = vis.unblocked(origins.reshape(-1, 3), targets.reshape(-1, 3),
+                             through_back_faces=back).reshape(len(i), m)
         kernel = point_to_point(x, np.broadcast_to(ni, x.shape), y, np.broadcast_to(nj, y.shape))
         weight = wx * wy * kernel
         if self.estimator == "visibility":

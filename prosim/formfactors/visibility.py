@@ -31,6 +31,7 @@ class Visibility:
         self.intersector = RayMeshIntersector(mesh)
         self.scale = float(np.ptp(patches.vertices, axis=0).max())
         self.offset = 1e-6 * self.scale
+        self.normals = patches.normals
         self.rays = 0
 
     @classmethod
@@ -44,21 +45,53 @@ class Visibility:
         _CACHE[key] = (weakref.ref(patches, lambda _: _CACHE.pop(key, None)), vis)
         return vis
 
-    def first_patch(self, origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    def first_patch(self, origins: np.ndarray, directions: np.ndarray,
+                    through_back_faces: bool = False) -> np.ndarray:
         """(r,) int: the patch each ray hits first, -1 where it escapes.
 
         Parameters
         ----------
         origins, directions : (r, 3) float
+        through_back_faces : bool
+            Pass through patches met from behind: for rays that start inside a solid wall
+            (from the back of a transmitting patch), what they see is the first surface that
+            faces them beyond it.
         """
         self.rays += len(origins)
         tri = self.intersector.intersects_first(np.ascontiguousarray(origins),
                                                 np.ascontiguousarray(directions))
-        return np.where(tri >= 0, self.patch_of_triangle[np.maximum(tri, 0)], -1)
+        patch = np.where(tri >= 0, self.patch_of_triangle[np.maximum(tri, 0)], -1)
+        if through_back_faces:
+            patch = self._past_back_faces(origins, directions, patch)
+        return patch
 
-    def unblocked(self, origins: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    def _past_back_faces(self, origins, directions, patch, passes=8):
+        todo = np.flatnonzero(patch >= 0)
+        for _ in range(passes):
+            todo = todo[np.einsum("ij,ij->i", directions[todo], self.normals[patch[todo]]) > 0]
+            if not len(todo):
+                break
+            tri, ray, where = self.intersector.intersects_id(
+                np.ascontiguousarray(origins[todo]), np.ascontiguousarray(directions[todo]),
+                multiple_hits=False, return_locations=True)
+            # restart just past the back face that was met
+            start = np.ascontiguousarray(where + self.offset * directions[todo][ray])
+            tri2 = self.intersector.intersects_first(start, np.ascontiguousarray(directions[todo][ray]))
+            self.rays += 2 * len(todo)
+            patch[todo] = -1
+            patch[todo[ray]] = np.where(tri2 >= 0, self.patch_of_triangle[np.maximum(tri2, 0)], -1)
+            origins = origins.copy()
+            origins[todo[ray]] = start
+            todo = todo[ray][tri2 >= 0]
+        return patch
+
+    def unblocked(self, origins: np.ndarray, targets: np.ndarray,
+                  through_back_faces: bool = False) -> np.ndarray:
         """(r,) bool: whether each segment from origin to target is clear: the first thing
-        the ray meets lies at or beyond the target (a shadow ray)."""
+        the ray meets lies at or beyond the target (a shadow ray). ``through_back_faces``:
+        surfaces met from behind do not block (see ``first_patch``)."""
+        if through_back_faces:
+            return self._unblocked_front(origins, targets)
         d = targets - origins
         length = np.linalg.norm(d, axis=1)
         direction = d / np.where(length > 0, length, 1.0)[:, None]
@@ -69,4 +102,31 @@ class Visibility:
         clear = np.ones(len(origins), bool)
         distance = np.linalg.norm(where - origins[ray], axis=1)
         clear[ray] = distance >= length[ray] - 2 * self.offset
+        return clear
+
+    def _unblocked_front(self, origins, targets, passes=8):
+        d = targets - origins
+        length = np.linalg.norm(d, axis=1)
+        direction = d / np.where(length > 0, length, 1.0)[:, None]
+        clear = np.ones(len(origins), bool)
+        start = origins.copy()
+        left = length.copy()
+        todo = np.arange(len(origins))
+        for _ in range(passes):
+            tri, ray, where = self.intersector.intersects_id(
+                np.ascontiguousarray(start[todo]), np.ascontiguousarray(direction[todo]),
+                multiple_hits=False, return_locations=True)
+            self.rays += len(todo)
+            hit = todo[ray]
+            travelled = np.linalg.norm(where - start[hit], axis=1)
+            before = travelled < left[hit] - 2 * self.offset
+            facing = np.einsum("ij,ij->i", direction[hit], self.normals[self.patch_of_triangle[tri]])
+            clear[hit[before & (facing < 0)]] = False
+            again = hit[before & (facing >= 0)]       # met from behind: go on past it
+            step = travelled[before & (facing >= 0)] + self.offset
+            start[again] += step[:, None] * direction[again]
+            left[again] -= step
+            todo = again
+            if not len(todo):
+                break
         return clear
