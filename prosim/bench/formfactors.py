@@ -116,10 +116,11 @@ def bench_formfactors(quick=False):
                 exact_face = np.where(np.eye(6, dtype=bool), 0.0, cf.perpendicular_rectangles(1, 1, 1))
                 for a in range(6):
                     exact_face[a, a ^ 1] = cf.parallel_rectangles(1, 1, 1)  # faces 2k, 2k+1 face each other
+                entry_text = "reference" if name == "analytic" else f"{entry:.1e}"
                 print(f"(c) cube n={n:2d} ({patches.n:4d} patches): {t:7.2f} s, "
                       f"{patches.n ** 2 / t:9.3g} entries/s, peak {peak / 2 ** 20:6.1f} MiB, "
                       f"face error {np.abs(per_face - exact_face).max():.1e}, entry error "
-                      f"{entry:.1e}, row-sum error {np.abs(F.row_sums() - 1).max():.1e}")
+                      f"{entry_text}, row-sum error {np.abs(F.row_sums() - 1).max():.1e}")
             if len(sizes) > 2:
                 slope = np.polyfit(np.log(sizes[1:]), np.log(times[1:]), 1)[0]
                 print(f"    time ~ n^{slope:.2f} (patches^{slope / 2:.2f})")

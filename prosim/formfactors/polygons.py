@@ -220,31 +220,40 @@ def _inner(P0, a, Q0, b, L2, ref, s):
     Elementary: with x = t - w.b and h the distance of w from f's line,
     int ln r dt = [x/2 ln((x^2 + h^2) / ref^2) + h atan(x / h) - x]. Far from the line
     (h >> x) the last two terms nearly cancel, and what is left, -x^3 / (3 h^2) + ..., is
-    what the form factor is made of: it is summed as a series there.
+    what the form factor is made of: it is summed as a series there. Both w.b and h^2 are
+    polynomials in s, so no (m, p, 3) arrays are formed.
     """
-    w = (P0 - Q0)[:, None, :] + s[..., None] * a[:, None, :]
-    c = np.einsum("mpx,mx->mp", w, b)
-    h = np.linalg.norm(np.cross(w, b[:, None, :]), axis=2)
+    w0 = P0 - Q0
+    c = np.einsum("mx,mx->m", w0, b)[:, None] + s * np.einsum("mx,mx->m", a, b)[:, None]
+    p, q = np.cross(w0, b), np.cross(a, b)        # w x b = p + s q
+    pp = np.einsum("mx,mx->m", p, p)[:, None]
+    pq = np.einsum("mx,mx->m", p, q)[:, None]
+    qq = np.einsum("mx,mx->m", q, q)[:, None]
+    h2 = np.maximum(pp + s * (2 * pq + s * qq), 0.0)
+    h = np.sqrt(h2)
     r2 = ref[:, None] ** 2
 
     def g(x):
-        return 0.5 * _xlogy(x, (x * x + h * h) / r2) + _h_atan_minus_x(x, h)
+        return 0.5 * _xlogy(x, (x * x + h2) / r2) + _h_atan_minus_x(x, h)
 
     return g(L2[:, None] - c) - g(-c)
 
 
 def _h_atan_minus_x(x, h):
-    """h atan(x / h) - x, accurate also where |x| << h."""
+    """h atan(x / h) - x, accurate also where |x| << h (there as a series)."""
+    out = h * np.arctan2(x, h) - x
     small = np.abs(x) < 0.125 * h
-    with np.errstate(divide="ignore", invalid="ignore"):
-        z = np.where(small, x / np.where(h > 0, h, 1.0), 0.0)
-    z2 = z * z
-    # atan z - z = z sum_k>=1 (-1)^k z^2k / (2k + 1), in Horner form; 14 terms reach double
-    # precision at |z| = 1/8
-    series = np.zeros_like(z)
-    for k in range(14, 0, -1):
-        series = z2 * ((-1) ** k / (2 * k + 1) + series)
-    return np.where(small, h * z * series, h * np.arctan2(x, h) - x)
+    if small.any():
+        hs = h[small]
+        z = x[small] / hs
+        z2 = z * z
+        # atan z - z = z sum_k>=1 (-1)^k z^2k / (2k + 1), in Horner form; 14 terms reach
+        # double precision at |z| = 1/8
+        series = np.zeros_like(z)
+        for k in range(14, 0, -1):
+            series = z2 * ((-1) ** k / (2 * k + 1) + series)
+        out[small] = hs * z * series
+    return out
 
 
 def _xlogy(x, y):
