@@ -85,35 +85,30 @@ def polygon_to_polygon(poly_i: np.ndarray, poly_j: np.ndarray) -> np.ndarray:
     b = len(poly_i)
     p0, a, len_a = _edges(poly_i)
     q0, e, len_e = _edges(poly_j)
-    ki, kj = a.shape[1], e.shape[1]
-    # every edge of i against every edge of j
-    pair = np.repeat(np.arange(b), ki * kj)
-    P0 = np.repeat(p0, kj, axis=1).reshape(-1, 3)
-    A = np.repeat(a, kj, axis=1).reshape(-1, 3)
-    L1 = np.repeat(len_a, kj, axis=1).ravel()
-    Q0 = np.tile(q0, (1, ki, 1)).reshape(-1, 3)
-    B = np.tile(e, (1, ki, 1)).reshape(-1, 3)
-    L2 = np.tile(len_e, (1, ki)).ravel()
-    dot = np.einsum("ij,ij->i", A, B)
-    scale = np.maximum(len_a.max(axis=1), len_e.max(axis=1))
-    live = (L1 > 1e-15 * scale[pair]) & (L2 > 1e-15 * scale[pair]) & (np.abs(dot) > 1e-15)
+    # every edge of i against every edge of j; only pairs of non-perpendicular edges of
+    # non-zero length contribute (e . f = 0 kills the rest)
+    dot = np.einsum("bkx,blx->bkl", a, e)
+    scale = np.maximum(len_a.max(axis=1), len_e.max(axis=1))[:, None, None]
+    live = (len_a[:, :, None] > 1e-15 * scale) & (len_e[:, None, :] > 1e-15 * scale) & \
+        (np.abs(dot) > 1e-15)
+    pair, k, l = np.nonzero(live)
     # ln(r / D): the constant ln D integrates to zero around closed contours, and taking
     # D ~ the distance of the polygons keeps the terms (which cancel) small
-    centre_gap = np.linalg.norm(poly_i.mean(axis=1) - poly_j.mean(axis=1), axis=1)
-    ref = np.maximum(centre_gap, scale)[pair]
+    gap = poly_i.mean(axis=1) - poly_j.mean(axis=1)
+    ref = np.maximum(np.sqrt(np.einsum("bx,bx->b", gap, gap)), scale[:, 0, 0])
     total = np.zeros(b)
-    idx = np.flatnonzero(live)
-    for chunk in np.array_split(idx, max(1, len(idx) // 200_000)):
-        values = dot[chunk] * _edge_pair_integrals(P0[chunk], A[chunk], L1[chunk], Q0[chunk],
-                                                   B[chunk], L2[chunk], ref[chunk])
-        total += np.bincount(pair[chunk], weights=values, minlength=b)
+    for chunk in np.array_split(np.arange(len(pair)), max(1, len(pair) // 200_000)):
+        pc, kc, lc = pair[chunk], k[chunk], l[chunk]
+        values = dot[pc, kc, lc] * _edge_pair_integrals(
+            p0[pc, kc], a[pc, kc], len_a[pc, kc], q0[pc, lc], e[pc, lc], len_e[pc, lc], ref[pc])
+        total += np.bincount(pc, weights=values, minlength=b)
     return total / (2 * math.pi)
 
 
 def _edges(polygons):
     start = polygons
     vec = np.roll(polygons, -1, axis=1) - polygons
-    length = np.linalg.norm(vec, axis=2)
+    length = np.sqrt(np.einsum("bkx,bkx->bk", vec, vec))
     unit = vec / np.where(length > 0, length, 1.0)[..., None]
     return start, unit, length
 
@@ -122,7 +117,15 @@ def _edge_pair_integrals(P0, a, L1, Q0, b, L2, ref):
     """int_0^L1 int_0^L2 ln(|P0 + s a - Q0 - t b| / ref) ds dt, less the terms that cancel
     around closed contours, for (m,) edge pairs (unit directions a, b)."""
     out = np.zeros(len(P0))
-    candidates, distances = _singular_points(P0, a, L1, Q0, b, L2)
+    # a lower bound on the distance of the two segments: most pairs are plainly far apart,
+    # and only the others need their singular points found
+    mid = P0 + 0.5 * L1[:, None] * a - Q0 - 0.5 * L2[:, None] * b
+    bound = np.sqrt(np.einsum("ij,ij->i", mid, mid)) - 0.5 * (L1 + L2)
+    close = np.flatnonzero(bound < L1)
+    distances = np.repeat(np.maximum(bound, 0)[:, None], 3, axis=1)
+    candidates = np.zeros((len(P0), 3))
+    candidates[close], distances[close] = _singular_points(P0[close], a[close], L1[close],
+                                                           Q0[close], b[close], L2[close])
     near = distances < L1[:, None]
     levels = np.where(near, np.ceil(np.log(np.maximum(distances / L1[:, None], RELATIVE_FLOOR))
                                     / math.log(GRADING)), 0).astype(int)
