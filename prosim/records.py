@@ -517,3 +517,82 @@ def merge_close_points(points: np.ndarray, relative_tolerance: float = 1e-9):
     roots = np.array([find(i) for i in range(len(points))])
     keep, inverse = np.unique(roots, return_inverse=True)
     return points[keep], inverse.ravel()
+
+
+@dataclass(frozen=True)
+class Solution:
+    """Radiosities of a set of patches, and how the solver got there.
+
+    Attributes
+    ----------
+    radiosity : (n, 3) float
+        B per patch and colour band (power leaving per unit area).
+    areas : (n,) float
+    solver : str
+    parameters : mapping
+    steps : int
+    converged : bool
+    seconds : float
+    history : mapping of str to (steps + 1,) float
+        ``residual`` (max over bands of sum |E + K B - B| / sum E, or of the unshot
+        radiosity for shooting solvers), ``unshot`` (sum A |r|, power not yet distributed), ``seconds``.
+    states : tuple of (n, 3) float
+        Intermediate radiosities, when asked for (lessons animate them).
+    patches : Patches or None
+        The patches the radiosities belong to.
+    """
+
+    radiosity: np.ndarray
+    areas: np.ndarray
+    solver: str
+    parameters: Mapping = field(default_factory=dict)
+    steps: int = 0
+    converged: bool = True
+    seconds: float = 0.0
+    history: Mapping = field(default_factory=dict)
+    states: tuple = ()
+    patches: "Patches | None" = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "radiosity", _frozen(self.radiosity, float))
+        object.__setattr__(self, "areas", _frozen(self.areas, float))
+        object.__setattr__(self, "history", {k: _frozen(v, float) for k, v in self.history.items()})
+
+    def power(self) -> np.ndarray:
+        """(3,) float: total power leaving all patches, per band."""
+        return (self.areas[:, None] * self.radiosity).sum(axis=0)
+
+    def save(self, path) -> None:
+        """Write an ``.npz`` with the radiosities, history and the patches they belong to."""
+        import json
+        extra = {}
+        if self.patches is not None:
+            p = self.patches
+            extra = {"vertices": p.vertices, "corners": p.corners, "material": p.material,
+                     "source_face": p.source_face, "region": p.region}
+            materials = [dict(name=m.name, reflectance=m.reflectance, emission=m.emission,
+                              transmittance=m.transmittance) for m in p.materials]
+        else:
+            materials = None
+        np.savez_compressed(path, radiosity=self.radiosity, areas=self.areas,
+                            **{f"history_{k}": v for k, v in self.history.items()}, **extra,
+                            info=json.dumps({"solver": self.solver, "parameters": self.parameters,
+                                             "steps": self.steps, "converged": self.converged,
+                                             "seconds": self.seconds, "materials": materials,
+                                             "name": None if self.patches is None else
+                                             self.patches.name}))
+
+    @classmethod
+    def load(cls, path) -> "Solution":
+        import json
+        with np.load(path) as data:
+            info = json.loads(str(data["info"]))
+            patches = None
+            if info["materials"] is not None:
+                materials = [Material(**m) for m in info["materials"]]
+                patches = Patches.from_corners(data["vertices"], data["corners"], data["material"],
+                                               materials, data["source_face"], data["region"],
+                                               name=info["name"])
+            history = {k[len("history_"):]: data[k] for k in data.files if k.startswith("history_")}
+            return cls(data["radiosity"], data["areas"], info["solver"], info["parameters"],
+                       info["steps"], info["converged"], info["seconds"], history, (), patches)

@@ -13,9 +13,9 @@ Parameters
 resolution : int, default 64 (16 with PROSIM_QUICK=1)
     Cells along a side of the top face (the side faces have resolution / 2 rows).
 sample_order : int, default 0
-    0: one hemicube at the patch centre (the original). k >= 1: k x k Gauss points per
-    triangle of the patch, each with its own hemicube, weighted by area: the fix for
-    patches close to each other (the centre-point assumption fails there).
+    0: one hemicube at the patch centre (the original). k >= 1: k x k Gauss points on the
+    patch (1 is the centre again), each with its own hemicube, weighted by area: the fix
+    for patches close to each other (the centre-point assumption fails there).
 rotate : bool, default False
     Turn each hemicube by a random angle about the normal (the fix for aliasing).
 seed : int, default 0

@@ -15,7 +15,7 @@ Parameters
 resolution : int, default 64 (16 with PROSIM_QUICK=1)
     Hemicube cells along the top face.
 sample_order : int, default 1
-    k x k Gauss points per triangle of the patch (0: the centre only).
+    k x k Gauss points on the patch (0 or 1: the centre only).
 switch_ratio : float, default 2.0
     Pairs closer than this many patch sizes (square root of the larger area) are close.
 rotate : bool, default False

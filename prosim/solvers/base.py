@@ -1,0 +1,197 @@
+"""The contract every radiosity solver follows, and the loop that runs them.
+
+The system, per colour band (equation (4) of the original paper, with transmission):
+
+    B = E + diag(rho) F B + diag(tau) T B,    i.e.   (I - K) B = E,  K = rho F + tau T.
+
+A solver has ``init(problem) -> state``, ``step(state) -> state``, ``done(state, tol)``
+and a ``kind`` (direct, gathering, shooting). :func:`run` loops, records the residual and
+the unshot energy after every step, and stops at ``max_steps`` -- saying how many steps
+convergence would need rather than stopping silently.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..errors import ProsimError
+from ..records import FormFactors, Patches, Solution
+
+
+class SolverError(ProsimError):
+    """A solver cannot solve the problem it was given."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Problem:
+    """The radiosity system of a set of patches.
+
+    Attributes
+    ----------
+    patches : Patches
+    emission, reflectance, transmittance : (n, 3) float
+    areas : (n,) float
+    matrix : (n, n) float or None
+        F, when stored (progressive refinement can do without it).
+    back : (n, n) float or None
+        T, the transmission factors (rows of non-transmitting patches are zero).
+    method : form-factor method or None
+        Gives rows on demand when ``matrix`` is None.
+    """
+
+    patches: Patches
+    emission: np.ndarray
+    reflectance: np.ndarray
+    transmittance: np.ndarray
+    areas: np.ndarray
+    matrix: np.ndarray | None
+    back: np.ndarray | None
+    method: Any = None
+
+    @property
+    def n(self) -> int:
+        return len(self.areas)
+
+    def operator(self, band: int | None = None) -> np.ndarray:
+        """K = diag(rho) F + diag(tau) T, (n, n) for one band or (3, n, n) for all."""
+        if self.matrix is None:
+            raise SolverError("this solver needs the stored form-factor matrix; compute it with "
+                              "prosim.form_factors(patches, method), or use solver='progressive'")
+        bands = range(3) if band is None else [band]
+        out = []
+        for b in bands:
+            k = self.reflectance[:, b, None] * self.matrix
+            if self.back is not None:
+                k = k + self.transmittance[:, b, None] * self.back
+            out.append(k)
+        return np.stack(out) if band is None else out[0]
+
+    def residual(self, radiosity: np.ndarray) -> np.ndarray:
+        """(n, 3): E + K B - B."""
+        k = self.operator()
+        return self.emission + np.einsum("bij,jb->ib", k, radiosity) - radiosity
+
+    def spectral_bound(self) -> float:
+        """An upper bound on the spectral radius of K (its largest row sum)."""
+        k = self.operator()
+        return float(np.abs(k).sum(axis=2).max())
+
+
+def make_problem(patches: Patches, form_factors: FormFactors | None, method=None) -> Problem:
+    """Check and assemble the system; every ill-posed case is an error before any work."""
+    if not isinstance(patches, Patches):
+        raise SolverError(f"solve needs prosim Patches, got {type(patches).__name__}")
+    n = patches.n
+    rho, tau, emission = patches.reflectance, patches.transmittance, patches.emission
+    for name, value in (("reflectance", rho), ("transmittance", tau), ("emission", emission)):
+        if not np.all(np.isfinite(value)) or value.min() < 0:
+            raise SolverError(f"patch {name} must be finite and >= 0")
+    worst = int(np.argmax((rho + tau).max(axis=1)))
+    if (rho + tau).max() >= 1:
+        material = patches.materials[patches.material[worst]].name
+        raise SolverError(f"patch {worst} (material {material!r}) has reflectance + "
+                          f"transmittance {float((rho + tau)[worst].max())} >= 1: the system is "
+                          "singular (no energy is ever absorbed); make it < 1")
+    matrix = back = None
+    if form_factors is not None:
+        if not isinstance(form_factors, FormFactors):
+            raise SolverError(f"form_factors must be prosim FormFactors, got "
+                              f"{type(form_factors).__name__}")
+        if form_factors.n != n:
+            raise SolverError(f"the form factors are for {form_factors.n} patches, the patches "
+                              f"are {n}; compute them for these patches")
+        matrix = np.asarray(form_factors.matrix)
+        back = None if form_factors.back is None else np.asarray(form_factors.back)
+        if tau.max() > 0 and back is None:
+            raise SolverError("some patches transmit light but the form factors have no back "
+                              "(transmission) factors; compute them with back=True or 'auto'")
+    elif method is None:
+        raise SolverError("give the form factors (prosim.form_factors(...)) or, for "
+                          "progressive refinement, a form-factor method to ask rows of")
+    if emission.max() <= 0:
+        raise SolverError("nothing emits light: every patch has zero emission")
+    return Problem(patches, emission, rho, tau, patches.areas, matrix, back, method)
+
+
+@dataclasses.dataclass(frozen=True)
+class Solver:
+    """Base class: a frozen dataclass of knobs with init/step/done."""
+
+    name: ClassVar[str] = ""
+    kind: ClassVar[str] = "gathering"     # direct, gathering or shooting
+    needs_matrix: ClassVar[bool] = True
+
+    def init(self, problem: Problem) -> dict:
+        raise NotImplementedError
+
+    def step(self, problem: Problem, state: dict) -> dict:
+        raise NotImplementedError
+
+    def radiosity(self, state: dict) -> np.ndarray:
+        return state["radiosity"]
+
+    def unshot(self, problem: Problem, state: dict) -> float:
+        """Power not yet distributed: sum_i A_i |r_i| over bands (shooters keep it exactly)."""
+        return float((problem.areas[:, None] * np.abs(state["residual"])).sum())
+
+    def parameters(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def steps_needed(self, problem: Problem, tol: float) -> float:
+        """About how many steps reaching ``tol`` takes (1 when it does not depend on rho)."""
+        return 1.0
+
+
+def run(solver: Solver, problem: Problem, tol: float, max_steps: int, progress: bool = False,
+        keep_states: bool = False) -> Solution:
+    """Loop init/step until the relative residual is below ``tol`` or ``max_steps``.
+
+    The relative residual is max over bands of sum_i |E + K B - B|_i / sum_i E_i."""
+    if not tol > 0:
+        raise SolverError(f"tol is {tol}; give a positive relative residual, e.g. 1e-6")
+    if not (isinstance(max_steps, (int, np.integer)) and max_steps >= 1):
+        raise SolverError(f"max_steps is {max_steps!r}; give a positive integer")
+    needed = solver.steps_needed(problem, tol)
+    if needed > max_steps:
+        raise SolverError(f"{solver.name} would need about {needed:.3g} steps to reach "
+                          f"tol={tol} (the system converges slowly: reflectances near 1) but "
+                          f"max_steps is {max_steps}; raise max_steps, or use solver='direct'")
+    # the residual of each band relative to its emitted radiosity; the worst band counts
+    per_band = np.abs(problem.emission).sum(axis=0)
+    scale = np.where(per_band > 1e-12 * per_band.max(), per_band, per_band.max())
+    start = time.perf_counter()
+    state = solver.init(problem)
+    history = {"residual": [], "unshot": [], "seconds": []}
+    states = []
+
+    def record():
+        history["residual"].append(float((np.abs(state["residual"]).sum(axis=0) / scale).max()))
+        history["unshot"].append(solver.unshot(problem, state))
+        history["seconds"].append(time.perf_counter() - start)
+        if keep_states:
+            states.append(solver.radiosity(state).copy())
+
+    record()
+    steps = 0
+    from tqdm import tqdm
+    with tqdm(total=max_steps, desc=f"solve ({solver.name})", disable=not progress,
+              unit="step") as bar:
+        while history["residual"][-1] > tol and steps < max_steps:
+            state = solver.step(problem, state)
+            steps += 1
+            record()
+            bar.update(1)
+            bar.set_postfix(residual=f"{history['residual'][-1]:.2e}")
+    converged = history["residual"][-1] <= tol
+    radiosity = solver.radiosity(state)
+    if not np.all(np.isfinite(radiosity)):
+        raise SolverError(f"{solver.name} produced non-finite radiosities; report this")
+    return Solution(radiosity=radiosity, areas=problem.areas, solver=solver.name,
+                    parameters=solver.parameters(), steps=steps, converged=converged,
+                    seconds=time.perf_counter() - start,
+                    history={k: np.array(v) for k, v in history.items()},
+                    states=tuple(states), patches=problem.patches)

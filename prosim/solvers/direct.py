@@ -1,0 +1,37 @@
+"""``direct``: LU-factor I - K and solve (scipy / LAPACK).
+
+One factorisation per distinct band operator (one for all three bands when reflectance and
+transmittance are grey), then a solve per band. Exact to rounding (the condition number of
+I - K is at most (1 + max rho) / (1 - max rho)); O(n^3) time and O(n^2) memory.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .base import Solver
+
+
+@dataclass(frozen=True)
+class Direct(Solver):
+    name: ClassVar[str] = "direct"
+    kind: ClassVar[str] = "direct"
+
+    def init(self, problem):
+        return {"radiosity": problem.emission.copy(), "residual": problem.residual(problem.emission),
+                "factored": 0}
+
+    def step(self, problem, state):
+        from scipy.linalg import lu_factor, lu_solve
+
+        n = problem.n
+        b = np.empty((n, 3))
+        factors = {}
+        for band in range(3):
+            key = (problem.reflectance[:, band].tobytes(), problem.transmittance[:, band].tobytes())
+            if key not in factors:
+                factors[key] = lu_factor(np.eye(n) - problem.operator(band), check_finite=False)
+            b[:, band] = lu_solve(factors[key], problem.emission[:, band], check_finite=False)
+        return {"radiosity": b, "residual": problem.residual(b), "factored": len(factors)}

@@ -1,0 +1,53 @@
+"""``southwell``: relax the patch with the largest residual power first (Southwell 1946).
+
+Gathering done greedily: each step sets one patch's residual to zero (B_i += r_i) and adds
+its effect to every other residual (r_j += K_ji r_i). A step costs O(n), a sweep's worth of
+steps what a Gauss-Seidel sweep costs; it is the gathering twin of progressive refinement.
+
+Parameters
+----------
+per_step : int, default 0
+    Relaxations per recorded step; 0 means n (one sweep's worth).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .base import Solver, SolverError
+from .jacobi import _residual
+
+
+@dataclass(frozen=True)
+class Southwell(Solver):
+    per_step: int = 0
+
+    name: ClassVar[str] = "southwell"
+    kind: ClassVar[str] = "gathering"
+
+    def __post_init__(self):
+        if not (isinstance(self.per_step, (int, np.integer)) and self.per_step >= 0):
+            raise SolverError(f"southwell: per_step is {self.per_step!r}; give 0 (a sweep) or more")
+
+    def init(self, problem):
+        k = problem.operator()
+        b = problem.emission.copy()
+        return {"K": k, "radiosity": b, "residual": _residual(k, problem.emission, b)}
+
+    def step(self, problem, state):
+        k, b, r = state["K"], state["radiosity"].copy(), state["residual"].copy()
+        areas = problem.areas
+        for _ in range(self.per_step or problem.n):
+            i = int(np.argmax(areas * np.abs(r).sum(axis=1)))
+            delta = r[i].copy()
+            b[i] += delta
+            r += (k[:, :, i] * delta[:, None]).T      # r_j += K_ji delta, every band
+            r[i] = 0.0
+        return {**state, "radiosity": b, "residual": r}
+
+    def steps_needed(self, problem, tol):
+        bound = problem.spectral_bound()
+        return 0.5 * math.log(tol) / math.log(bound) if 0 < bound < 1 else 1.0

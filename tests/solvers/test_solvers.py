@@ -1,0 +1,191 @@
+"""Every solver: the furnace, two patches in closed form, agreement with direct, energy."""
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import prosim
+from prosim import Material, Patches
+from prosim.errors import MaterialError
+from prosim.records import FormFactors, Solution
+from prosim.solvers import SOLVERS, SolverError, solve
+from tests.formfactors.cases import facing_rectangles, unit_cube
+
+ALL = sorted(SOLVERS)
+
+
+def furnace(rho, n=2):
+    material = Material("furnace", reflectance=(rho, rho * 0.9, rho * 0.5), emission=(1, 2, 3))
+    cube = unit_cube(n)
+    patches = Patches.from_corners(cube.vertices, cube.corners, np.zeros(cube.n, int), [material])
+    return patches, prosim.form_factors(patches, "analytic")
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.5, 0.9, 0.99])
+@pytest.mark.parametrize("name", ALL)
+def test_furnace_gives_e_over_one_minus_rho(name, rho):
+    patches, F = furnace(rho)
+    exact = np.array([1, 2, 3]) / (1 - np.array([rho, rho * 0.9, rho * 0.5]))
+    tol = 1e-9
+    solution = solve(patches, F, name, tol=tol, max_steps=200_000)
+    assert solution.converged
+    # the residual is relative to E; the error in B is at most residual / (1 - rho)
+    bound = 1e-9 if name == "direct" else 2 * tol / (1 - rho)
+    assert np.abs(solution.radiosity / exact - 1).max() <= bound
+    assert len(solution.history["residual"]) == solution.steps + 1
+
+
+def test_slow_convergence_is_announced_with_an_estimate():
+    patches, F = furnace(0.999)
+    with pytest.raises(SolverError, match=r"would need about .* steps"):
+        solve(patches, F, "jacobi", tol=1e-9, max_steps=100)
+    # direct does not care
+    B = solve(patches, F, "direct").radiosity
+    assert np.allclose(B, np.array([1, 2, 3]) / (1 - np.array([0.999, 0.8991, 0.4995])), rtol=1e-9)
+
+
+def test_two_facing_patches_in_closed_form():
+    lower, upper = facing_rectangles(1, 1, 1)
+    lamp = Material("lamp", reflectance=(0.3, 0.3, 0.3), emission=(1, 1, 1))
+    wall = Material("wall", reflectance=(0.6, 0.5, 0.4))
+    patches = Patches.from_polygons([lower, upper], [lamp, wall])
+    F = prosim.form_factors(patches, "analytic")
+    f = F.matrix[0, 1]
+    rho1, rho2 = 0.3, np.array([0.6, 0.5, 0.4])
+    b1 = 1 / (1 - rho1 * rho2 * f * f)
+    b2 = rho2 * f * b1
+    for name in ALL:
+        B = solve(patches, F, name, tol=1e-12).radiosity
+        assert np.allclose(B[0], b1, rtol=1e-10) and np.allclose(B[1], b2, rtol=1e-10), name
+
+
+@st.composite
+def problems(draw):
+    """Random well-posed systems: a reciprocal exchange matrix with row sums below 1."""
+    n = draw(st.integers(3, 12))
+    seed = draw(st.integers(0, 2 ** 31))
+    rng = np.random.default_rng(seed)
+    areas = rng.uniform(0.2, 2.0, n)
+    exchange = rng.uniform(0, 1, (n, n))
+    exchange = (exchange + exchange.T) / 2
+    np.fill_diagonal(exchange, 0)
+    F = exchange / areas[:, None]
+    F /= max(1.0, F.sum(axis=1).max()) * rng.uniform(1.0, 1.5)
+    rho = rng.uniform(0, 0.95, (n, 3))
+    emission = np.zeros((n, 3))
+    emission[rng.integers(n)] = rng.uniform(0.5, 2, 3)
+    return areas, F, rho, emission
+
+
+def _patches_for(areas, rho, emission):
+    """Unit-ish squares with the given areas (geometry only carries the areas here)."""
+    polygons, materials = [], []
+    for k, (a, r, e) in enumerate(zip(areas, rho, emission)):
+        s = np.sqrt(a)
+        polygons.append(np.array([[0, 0, 3 * k], [s, 0, 3 * k], [s, s, 3 * k], [0, s, 3 * k]]))
+        materials.append(Material(f"m{k}", reflectance=tuple(r), emission=tuple(e)))
+    return Patches.from_polygons(polygons, materials)
+
+
+@settings(max_examples=25, deadline=None)
+@given(problems())
+def test_every_solver_agrees_with_direct(problem):
+    areas, matrix, rho, emission = problem
+    patches = _patches_for(areas, rho, emission)
+    F = FormFactors(matrix, patches.areas, "random")
+    reference = solve(patches, F, "direct").radiosity
+    for name in ALL:
+        if name == "direct":
+            continue
+        B = solve(patches, F, name, tol=1e-10, max_steps=100_000).radiosity
+        assert np.allclose(B, reference, rtol=1e-7, atol=1e-9), name
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_energy_balance_in_a_closed_room(name):
+    # a closed convex room with exact factors: reciprocal, rows summing to 1 (energy is
+    # conserved by the equation only then; a hemicube's factors are not reciprocal)
+    patches = coloured_cube()
+    F = prosim.form_factors(patches, "analytic")
+    B = solve(patches, F, name, tol=1e-11, max_steps=100_000).radiosity
+    incident = F.matrix @ B                                        # (n, 3)
+    absorbed = (patches.areas[:, None] * (1 - patches.reflectance) * incident).sum(axis=0)
+    emitted = (patches.areas[:, None] * patches.emission).sum(axis=0)
+    assert np.allclose(absorbed, emitted, rtol=1e-8)
+
+
+def coloured_cube(n=3):
+    cube = unit_cube(n)
+    lamp = Material("lamp", reflectance=(0.2, 0.2, 0.2), emission=(5, 4, 3))
+    red = Material("red", reflectance=(0.7, 0.1, 0.1))
+    white = Material("white", reflectance=(0.8, 0.8, 0.75))
+    which = np.where(np.arange(cube.n) == 4, 0, np.where(np.arange(cube.n) < n * n, 1, 2))
+    return Patches.from_corners(cube.vertices, cube.corners, which, [lamp, red, white])
+
+
+def test_progressive_runs_without_a_stored_matrix_and_matches_direct():
+    patches = coloured_cube()
+    from prosim.formfactors import get_method
+
+    method = get_method("analytic")
+    reference = solve(patches, method.matrix(patches), "direct").radiosity
+    shooting = solve(patches, None, "progressive", method=method, tol=1e-9, max_steps=50_000,
+                     keep_states=True, cached_rows=0)   # no stored rows at all: O(n) memory
+    assert np.allclose(shooting.radiosity, reference, rtol=1e-8)
+    unshot = shooting.history["unshot"]
+    assert np.all(np.diff(unshot) <= 1e-12)          # it only ever goes down
+    assert len(shooting.states) == shooting.steps + 1
+
+
+def test_shooting_and_gathering_agree_on_reciprocal_factors_with_occlusion():
+    # shooting takes F_ji = A_i F_ij / A_j (reciprocity): it solves the same system as the
+    # gathering solvers when the factors are reciprocal, as the ray-cast ones are exactly
+    patches = prosim.make_patches(prosim.load_scene("cornell_box"), max_edge=0.25)
+    F = prosim.form_factors(patches, "raycast", samples=4)
+    reference = solve(patches, F, "direct").radiosity
+    shooting = solve(patches, F, "progressive", tol=1e-8, max_steps=200_000).radiosity
+    assert np.allclose(shooting, reference, rtol=1e-6, atol=1e-9)
+
+
+def test_transmission_through_the_hollow_pyramid_lights_the_room():
+    patches = prosim.make_patches(prosim.load_scene("hollow_pyramid"), max_edge=0.4)
+    F = prosim.form_factors(patches, "raycast", samples=4)  # reciprocal: shooting agrees
+    names = [m.name for m in patches.materials]
+    walls = patches.material == names.index("walls")
+    solutions = {name: solve(patches, F, name, tol=1e-9, max_steps=1_000_000) for name in ALL}
+    reference = solutions["direct"].radiosity
+    assert reference[walls].min() > 0                  # light got out only through the glass
+    for name, s in solutions.items():
+        assert np.allclose(s.radiosity, reference, rtol=1e-6, atol=1e-9), name
+    # without the back factors the room would stay dark: and the solver says what is missing
+    with pytest.raises(SolverError, match="back"):
+        solve(patches, prosim.form_factors(patches, "hemicube", resolution=16, back=False))
+
+
+def test_bad_input_is_named_before_any_work(tmp_path):
+    patches, F = furnace(0.5)
+    with pytest.raises(SolverError, match="valid solvers"):
+        solve(patches, F, "multigrid")
+    with pytest.raises(SolverError, match="its knobs"):
+        solve(patches, F, "jacobi", omega=1.5)
+    with pytest.raises(SolverError, match="tol"):
+        solve(patches, F, "jacobi", tol=0)
+    with pytest.raises(SolverError, match="matrix"):
+        solve(patches, None, "gauss_seidel", method="hemicube")
+    dark = Patches.from_corners(patches.vertices, patches.corners, patches.material,
+                                [Material("dark", reflectance=(0.5, 0.5, 0.5))])
+    with pytest.raises(SolverError, match="emits"):
+        solve(dark, F)
+    with pytest.raises(MaterialError):
+        Material("mirror box", reflectance=(1.0, 1.0, 1.0))  # rho = 1: singular, refused early
+
+
+def test_solutions_save_and_load_with_their_patches(tmp_path):
+    patches, F = furnace(0.5)
+    solution = solve(patches, F, "gauss_seidel")
+    solution.save(tmp_path / "B.npz")
+    loaded = Solution.load(tmp_path / "B.npz")
+    assert np.array_equal(loaded.radiosity, solution.radiosity)
+    assert loaded.solver == "gauss_seidel" and loaded.steps == solution.steps
+    assert np.array_equal(loaded.patches.corners, patches.corners)
+    assert loaded.patches.materials == patches.materials
