@@ -108,7 +108,7 @@ def main(argv=None):
     f.add_argument("--force", action="store_true", help="overwrite an existing output file")
     f.set_defaults(func=cmd_formfactors)
     b = sub.add_parser("bench", help="benchmarks that print figures")
-    b.add_argument("what", choices=["scenes", "formfactors"])
+    b.add_argument("what", choices=["scenes", "formfactors", "solvers"])
     b.add_argument("--quick", action="store_true", help="fewer repeats")
     b.set_defaults(func=cmd_bench)
     args = parser.parse_args(argv)

@@ -42,4 +42,6 @@ def bench_scenes(quick=False):
 
 def run(what: str, quick: bool = False):
     from .formfactors import bench_formfactors
-    {"scenes": bench_scenes, "formfactors": bench_formfactors}[what](quick=quick)
+    from .solvers import bench_solvers
+    {"scenes": bench_scenes, "formfactors": bench_formfactors,
+     "solvers": bench_solvers}[what](quick=quick)

@@ -72,13 +72,15 @@ class Problem:
 
     def residual(self, radiosity: np.ndarray) -> np.ndarray:
         """(n, 3): E + K B - B."""
-        k = self.operator()
-        return self.emission + np.einsum("bij,jb->ib", k, radiosity) - radiosity
+        from .kernels import residual
+        return residual(self, radiosity)
 
     def spectral_bound(self) -> float:
         """An upper bound on the spectral radius of K (its largest row sum)."""
-        k = self.operator()
-        return float(np.abs(k).sum(axis=2).max())
+        bound = self.reflectance * self.matrix.sum(axis=1)[:, None]
+        if self.back is not None:
+            bound = bound + self.transmittance * self.back.sum(axis=1)[:, None]
+        return float(bound.max())
 
 
 def make_problem(patches: Patches, form_factors: FormFactors | None, method=None) -> Problem:

@@ -11,8 +11,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from .base import Solver
-from .jacobi import _residual
-from .kernels import gauss_seidel_step
+from .kernels import gauss_seidel_step, residual
 
 
 @dataclass(frozen=True)
@@ -21,12 +20,11 @@ class GaussSeidel(Solver):
     kind: ClassVar[str] = "gathering"
 
     def init(self, problem):
-        k = problem.operator()
         b = problem.emission.copy()
-        return {"K": k, "radiosity": b, "residual": _residual(k, problem.emission, b)}
+        return {"radiosity": b, "residual": residual(problem, b)}
 
     def step(self, problem, state):
-        b, r = gauss_seidel_step(state["K"], problem.emission, state["radiosity"])
+        b, r = gauss_seidel_step(problem, state["radiosity"])
         return {**state, "radiosity": b, "residual": r}
 
     def steps_needed(self, problem, tol):

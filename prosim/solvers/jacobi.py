@@ -10,10 +10,8 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-
 from .base import Solver
-from .kernels import jacobi_step
+from .kernels import jacobi_step, residual
 
 
 @dataclass(frozen=True)
@@ -22,18 +20,13 @@ class Jacobi(Solver):
     kind: ClassVar[str] = "gathering"
 
     def init(self, problem):
-        k = problem.operator()
         b = problem.emission.copy()
-        return {"K": k, "radiosity": b, "residual": _residual(k, problem.emission, b)}
+        return {"radiosity": b, "residual": residual(problem, b)}
 
     def step(self, problem, state):
-        b, r = jacobi_step(state["K"], problem.emission, state["radiosity"])
+        b, r = jacobi_step(problem, state["radiosity"])
         return {**state, "radiosity": b, "residual": r}
 
     def steps_needed(self, problem, tol):
         bound = problem.spectral_bound()
         return math.log(tol) / math.log(bound) if 0 < bound < 1 else 1.0
-
-
-def _residual(k, e, b):
-    return e + np.einsum("bij,jb->ib", k, b) - b

@@ -1,4 +1,8 @@
-"""The iterative kernels, compiled with jax in float64 (the same code runs on a GPU)."""
+"""The iterative kernels, compiled with jax in float64 (the same code runs on a GPU).
+
+They take F (and T) once, not one K = rho F + tau T per band: K B = rho * (F B) + tau * (T B)
+keeps the memory at one n x n matrix (two with transmission).
+"""
 from __future__ import annotations
 
 from functools import lru_cache
@@ -7,36 +11,55 @@ import numpy as np
 
 
 @lru_cache(maxsize=None)
-def _compiled(name):
+def _compiled(name: str, transmits: bool):
     import jax
-    import jax.numpy as jnp
 
-    def jacobi(k, e, b):
-        new = e + jnp.einsum("bij,jb->ib", k, b)
-        return new, e + jnp.einsum("bij,jb->ib", k, new) - new
+    def apply(f, t, rho, tau, b):
+        out = rho * (f @ b)
+        return out + tau * (t @ b) if transmits else out
 
-    def gauss_seidel(k, e, b):
+    def jacobi(f, t, rho, tau, e, b):
+        new = e + apply(f, t, rho, tau, b)
+        return new, e + apply(f, t, rho, tau, new) - new
+
+    def gauss_seidel(f, t, rho, tau, e, b):
         # one sweep, in place, patch by patch: B_i <- E_i + sum_j K_ij B_j (K_ii = 0)
         def body(i, b):
-            return b.at[i].set(e[i] + jnp.einsum("bj,jb->b", k[:, i, :], b))
+            gathered = rho[i] * (f[i] @ b)
+            if transmits:
+                gathered = gathered + tau[i] * (t[i] @ b)
+            return b.at[i].set(e[i] + gathered)
         b = jax.lax.fori_loop(0, b.shape[0], body, b)
-        return b, e + jnp.einsum("bij,jb->ib", k, b) - b
+        return b, e + apply(f, t, rho, tau, b) - b
 
     return jax.jit({"jacobi": jacobi, "gauss_seidel": gauss_seidel}[name])
 
 
-def _call(name, *arrays):
+def _call(name, problem, b):
     import jax
+
+    transmits = problem.back is not None and problem.transmittance.max() > 0
+    t = problem.back if transmits else np.zeros((1, 1))
     with jax.enable_x64(True):
-        out = _compiled(name)(*[np.asarray(a, dtype=np.float64) for a in arrays])
+        out = _compiled(name, transmits)(
+            problem.matrix, t, problem.reflectance, problem.transmittance, problem.emission,
+            np.asarray(b, dtype=np.float64))
         return tuple(np.asarray(o) for o in out)
 
 
-def jacobi_step(k, e, b):
-    """One Jacobi step: (new radiosity (n, 3), its residual (n, 3)); k is (3, n, n)."""
-    return _call("jacobi", k, e, b)
+def jacobi_step(problem, b):
+    """One Jacobi step: (new radiosity (n, 3), its residual (n, 3))."""
+    return _call("jacobi", problem, b)
 
 
-def gauss_seidel_step(k, e, b):
+def gauss_seidel_step(problem, b):
     """One Gauss-Seidel sweep: (new radiosity, its residual)."""
-    return _call("gauss_seidel", k, e, b)
+    return _call("gauss_seidel", problem, b)
+
+
+def residual(problem, b):
+    """(n, 3) E + K B - B, without forming K."""
+    out = problem.emission + problem.reflectance * (problem.matrix @ b) - b
+    if problem.back is not None:
+        out = out + problem.transmittance * (problem.back @ b)
+    return out

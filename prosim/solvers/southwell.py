@@ -18,7 +18,7 @@ from typing import ClassVar
 import numpy as np
 
 from .base import Solver, SolverError
-from .jacobi import _residual
+from .kernels import residual
 
 
 @dataclass(frozen=True)
@@ -33,18 +33,20 @@ class Southwell(Solver):
             raise SolverError(f"southwell: per_step is {self.per_step!r}; give 0 (a sweep) or more")
 
     def init(self, problem):
-        k = problem.operator()
         b = problem.emission.copy()
-        return {"K": k, "radiosity": b, "residual": _residual(k, problem.emission, b)}
+        return {"radiosity": b, "residual": residual(problem, b)}
 
     def step(self, problem, state):
-        k, b, r = state["K"], state["radiosity"].copy(), state["residual"].copy()
-        areas = problem.areas
+        b, r = state["radiosity"].copy(), state["residual"].copy()
+        areas, f, t = problem.areas, problem.matrix, problem.back
+        rho, tau = problem.reflectance, problem.transmittance
         for _ in range(self.per_step or problem.n):
             i = int(np.argmax(areas * np.abs(r).sum(axis=1)))
             delta = r[i].copy()
             b[i] += delta
-            r += (k[:, :, i] * delta[:, None]).T      # r_j += K_ji delta, every band
+            r += rho * f[:, i, None] * delta        # r_j += K_ji delta, every band
+            if t is not None:
+                r += tau * t[:, i, None] * delta
             r[i] = 0.0
         return {**state, "radiosity": b, "residual": r}
 
