@@ -56,13 +56,18 @@ def _box(lo, hi, n, inward):
     return out
 
 
-def _measure(method, patches):
-    tracemalloc.start()
+def _measure(method, patches, memory=True):
+    """(FormFactors, seconds, peak bytes or nan): timed without tracing (tracemalloc slows
+    numpy's allocations), then traced once more for the memory when ``memory``."""
     start = time.perf_counter()
     F = method.matrix(patches)
     seconds = time.perf_counter() - start
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
+    peak = float("nan")
+    if memory:
+        tracemalloc.start()
+        method.matrix(patches)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
     return F, seconds, peak
 
 
@@ -104,7 +109,7 @@ def bench_formfactors(quick=False):
             times = []
             for n in sizes:
                 patches = _cube(n)
-                F, t, peak = _measure(method, patches)
+                F, t, peak = _measure(method, patches, memory=n <= 8)
                 times.append(t)
                 if name == "analytic":
                     references[n] = F.matrix
@@ -126,7 +131,7 @@ def bench_formfactors(quick=False):
                 print(f"    time ~ n^{slope:.2f} (patches^{slope / 2:.2f})")
             for n in sizes[-2:]:
                 patches = _cube(n, inner=0.5)
-                F, t, peak = _measure(method, patches)
+                F, t, peak = _measure(method, patches, memory=n <= 8)
                 note = "" if method.handles_occlusion else " (ignores occlusion)"
                 print(f"(d) cube around a cube n={n:2d} ({patches.n:4d} patches): {t:7.2f} s, "
                       f"peak {peak / 2 ** 20:6.1f} MiB, row-sum error "

@@ -38,7 +38,7 @@ def bench_solvers(quick=False):
                 if name not in SOLVERS:
                     continue
                 if name in ("gauss_seidel", "jacobi"):   # compile the jax kernel first
-                    solve(patches, F, name, tol=0.5, max_steps=10)
+                    _warm_up(patches, F, name)
                 tracemalloc.start()
                 start = time.perf_counter()
                 solution = solve(patches, F, name, tol=TOL, max_steps=10_000_000)
@@ -61,3 +61,10 @@ def bench_solvers(quick=False):
                     note += "; unshot " + ", ".join(marks)
                 print(f"{name:14s} {solution.steps:7d} {seconds:8.2f} {peak / 2 ** 20:9.1f} "
                       f"{solution.history['residual'][-1]:9.1e}  {note}", flush=True)
+
+
+def _warm_up(patches, F, name):
+    from ..solvers.base import make_problem
+    from ..solvers.kernels import gauss_seidel_step, jacobi_step
+    problem = make_problem(patches, F)
+    {"jacobi": jacobi_step, "gauss_seidel": gauss_seidel_step}[name](problem, problem.emission)

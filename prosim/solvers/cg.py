@@ -65,35 +65,48 @@ class ConjugateGradient(Solver):
         return {**state, "radiosity": b, "residual": problem.residual(b), "x": xs}
 
     def _iterate(self, problem, band, mode, s):
+        """One iteration in one band; the matrices are applied, never formed (memory n^2)."""
         rho = problem.reflectance[:, band]
+        tau = problem.transmittance[:, band]
         e = problem.emission[:, band]
+        f, t, a = problem.matrix, problem.back, problem.areas
         if s is None:
-            k = problem.operator(band)
             if mode == "cg":
                 live = rho > 0
-                a = problem.areas
-                af = a[:, None] * problem.matrix
-                if self.nonsymmetric == "symmetrise":
-                    af = (af + af.T) / 2
+                symmetrise = self.nonsymmetric == "symmetrise"
+
+                def exchange(x_full):      # (A F) x, or its symmetric part
+                    out = a * (f @ x_full)
+                    return (out + f.T @ (a * x_full)) / 2 if symmetrise else out
+
+                def apply(x):              # (diag(A / rho) - A F) restricted to live patches
+                    full = np.zeros(problem.n)
+                    full[live] = x
+                    return a[live] / rho[live] * x - exchange(full)[live]
+
                 # unknowns: patches that reflect; the others are B = E (a known right side)
-                m = np.diag(a[live] / rho[live]) - af[np.ix_(live, live)]
-                rhs = a[live] / rho[live] * e[live] + af[np.ix_(live, ~live)] @ e[~live]
+                known = np.where(live, 0.0, e)
+                rhs = a[live] / rho[live] * e[live] + exchange(known)[live]
                 x = e[live].copy()
-                r = rhs - m @ x
-                s = {"mode": mode, "M": m, "live": live, "r": r, "p": r.copy(), "xl": x,
+                r = rhs - apply(x)
+                s = {"mode": mode, "apply": apply, "live": live, "r": r, "p": r.copy(), "xl": x,
                      "rr": float(r @ r), "e": e, "x": e.copy()}
             else:
-                m = np.eye(problem.n) - k
+                def apply(x):              # (I - rho F - tau T) x
+                    out = x - rho * (f @ x)
+                    return out - tau * (t @ x) if t is not None else out
+
                 x = e.copy()
-                r = e - m @ x
-                s = {"mode": mode, "M": m, "x": x, "r": r, "rhat": r.copy(), "p": np.zeros_like(r),
-                     "v": np.zeros_like(r), "rho": 1.0, "alpha": 1.0, "omega": 1.0}
+                r = e - apply(x)
+                s = {"mode": mode, "apply": apply, "x": x, "r": r, "rhat": r.copy(),
+                     "p": np.zeros_like(r), "v": np.zeros_like(r), "rho": 1.0, "alpha": 1.0,
+                     "omega": 1.0}
             return s
         s = dict(s)
         if s["mode"] == "cg":
             if s["rr"] == 0:
                 return s
-            q = s["M"] @ s["p"]
+            q = s["apply"](s["p"])
             alpha = s["rr"] / float(s["p"] @ q)
             s["xl"] = s["xl"] + alpha * s["p"]
             s["r"] = s["r"] - alpha * q
@@ -110,14 +123,14 @@ class ConjugateGradient(Solver):
             return s
         beta = rho_new / s["rho"] * s["alpha"] / s["omega"]
         s["p"] = s["r"] + beta * (s["p"] - s["omega"] * s["v"])
-        s["v"] = s["M"] @ s["p"]
+        s["v"] = s["apply"](s["p"])
         s["alpha"] = rho_new / float(s["rhat"] @ s["v"])
         h = s["r"] - s["alpha"] * s["v"]
-        t = s["M"] @ h
-        tt = float(t @ t)
-        s["omega"] = float(t @ h) / tt if tt > 0 else 0.0
+        tv = s["apply"](h)
+        tt = float(tv @ tv)
+        s["omega"] = float(tv @ h) / tt if tt > 0 else 0.0
         s["x"] = s["x"] + s["alpha"] * s["p"] + s["omega"] * h
-        s["r"] = h - s["omega"] * t
+        s["r"] = h - s["omega"] * tv
         s["rho"] = rho_new
         return s
 

@@ -28,10 +28,16 @@ class Direct(Solver):
 
         n = problem.n
         b = np.empty((n, 3))
-        factors = {}
+        factors, keys = {}, set()
         for band in range(3):
             key = (problem.reflectance[:, band].tobytes(), problem.transmittance[:, band].tobytes())
+            keys.add(key)
             if key not in factors:
-                factors[key] = lu_factor(np.eye(n) - problem.operator(band), check_finite=False)
+                if factors:  # keep one factorisation at a time: n^2 memory, not 3 n^2
+                    factors.clear()
+                m = problem.operator(band)
+                np.negative(m, out=m)
+                m[np.diag_indices(n)] += 1.0
+                factors[key] = lu_factor(m, overwrite_a=True, check_finite=False)
             b[:, band] = lu_solve(factors[key], problem.emission[:, band], check_finite=False)
-        return {"radiosity": b, "residual": problem.residual(b), "factored": len(factors)}
+        return {"radiosity": b, "residual": problem.residual(b), "factored": len(keys)}

@@ -19,8 +19,10 @@ def _compiled(name: str, transmits: bool):
         return out + tau * (t @ b) if transmits else out
 
     def jacobi(f, t, rho, tau, e, b):
+        # one product per step: the residual returned is that of the previous iterate
+        # (new - b), an upper bound on the new one's (which is about rho times smaller)
         new = e + apply(f, t, rho, tau, b)
-        return new, e + apply(f, t, rho, tau, new) - new
+        return new, new - b
 
     def gauss_seidel(f, t, rho, tau, e, b):
         # one sweep, in place, patch by patch: B_i <- E_i + sum_j K_ij B_j (K_ii = 0)
@@ -48,7 +50,7 @@ def _call(name, problem, b):
 
 
 def jacobi_step(problem, b):
-    """One Jacobi step: (new radiosity (n, 3), its residual (n, 3))."""
+    """One Jacobi step: (new radiosity (n, 3), the residual of the old one (n, 3))."""
     return _call("jacobi", problem, b)
 
 

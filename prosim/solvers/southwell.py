@@ -3,6 +3,7 @@
 Gathering done greedily: each step sets one patch's residual to zero (B_i += r_i) and adds
 its effect to every other residual (r_j += K_ji r_i). A step costs O(n), a sweep's worth of
 steps what a Gauss-Seidel sweep costs; it is the gathering twin of progressive refinement.
+It keeps a transposed copy of F (its columns contiguous): twice the matrix memory.
 
 Parameters
 ----------
@@ -34,19 +35,23 @@ class Southwell(Solver):
 
     def init(self, problem):
         b = problem.emission.copy()
-        return {"radiosity": b, "residual": residual(problem, b)}
+        # the columns of F (and T) are what a relaxation spreads: keep them contiguous
+        columns = np.ascontiguousarray(problem.matrix.T)
+        back = None if problem.back is None else np.ascontiguousarray(problem.back.T)
+        return {"radiosity": b, "residual": residual(problem, b), "columns": columns,
+                "back_columns": back}
 
     def step(self, problem, state):
         b, r = state["radiosity"].copy(), state["residual"].copy()
-        areas, f, t = problem.areas, problem.matrix, problem.back
+        areas, f, t = problem.areas, state["columns"], state["back_columns"]
         rho, tau = problem.reflectance, problem.transmittance
         for _ in range(self.per_step or problem.n):
             i = int(np.argmax(areas * np.abs(r).sum(axis=1)))
             delta = r[i].copy()
             b[i] += delta
-            r += rho * f[:, i, None] * delta        # r_j += K_ji delta, every band
+            r += rho * f[i][:, None] * delta        # r_j += K_ji delta, every band
             if t is not None:
-                r += tau * t[:, i, None] * delta
+                r += tau * t[i][:, None] * delta
             r[i] = 0.0
         return {**state, "radiosity": b, "residual": r}
 
