@@ -65,6 +65,7 @@ def bench_solvers(quick=False):
 
 def _warm_up(patches, F, name):
     from ..solvers.base import make_problem
-    from ..solvers.kernels import gauss_seidel_step, jacobi_step
+    from ..solvers.kernels import device_arrays, gauss_seidel_step, jacobi_step
     problem = make_problem(patches, F)
-    {"jacobi": jacobi_step, "gauss_seidel": gauss_seidel_step}[name](problem, problem.emission)
+    step = {"jacobi": jacobi_step, "gauss_seidel": gauss_seidel_step}[name]
+    step(device_arrays(problem), problem.emission)

@@ -13,13 +13,15 @@ hemisphere and on the disc.
 Parameters
 ----------
 points : int, default 4 (1 with PROSIM_QUICK=1)
-    Sample points per patch, jittered and stratified (rounded up to a square).
+    Sample points per patch: a k x k Gauss rule on the patch (rounded up to a square; 1 is
+    the centre).
 rays : int, default 1024 (256 with PROSIM_QUICK=1)
     Disc samples per point (rounded up to a square of strata).
 seed : int, default 0
 
-Accuracy (declared): unbiased; the error of an entry falls as rays^-3/4 (stratified) and as
-points^-1/2 for the variation over the patch. Rows sum to 1 in a closed scene: every ray
+Accuracy (declared): the error of an entry falls as rays^-3/4 (stratified directions); the
+points are a Gauss rule, so the variation over the patch converges fast where it is smooth
+(slowly next to a shared edge, where the point factor has a log singularity). Rows sum to 1 in a closed scene: every ray
 meets something.
 """
 from __future__ import annotations
@@ -30,7 +32,7 @@ from typing import ClassVar
 import numpy as np
 
 from .base import FormFactorError, FormFactorMethod, quick
-from .sampling import hashed_uniform, stratified_points, tangent_frames
+from .sampling import hashed_uniform, sample_points, tangent_frames
 from .visibility import Visibility
 
 RAYS_PER_BATCH = 1 << 20
@@ -75,16 +77,13 @@ def nusselt_rows(patches, rows, points, rays, seed, facing):
     """(len(rows), n) factors from cosine-distributed rays over stratified points;
     ``facing`` = -1 samples the hemisphere behind the patches (transmission)."""
     vis = Visibility.of(patches)
-    p = int(np.ceil(np.sqrt(points))) ** 2
+    order = int(np.ceil(np.sqrt(points)))
+    p = order * order
     m = int(np.ceil(np.sqrt(rays))) ** 2
     side = facing * patches.normals[rows]
-    k = np.arange(p)[None, :, None]
-    jitter = hashed_uniform(seed, 0x4E55, int(facing < 0), rows[:, None, None], k,
-                            np.arange(2)[None, None, :])
-    if p == 1:
-        x, w = patches.centroids[rows][:, None, :], np.ones((len(rows), 1))
-    else:
-        x, w = stratified_points(patches, rows, jitter)
+    # the points: Gauss quadrature on the patch (the centre for one); the randomness is in
+    # the directions only (random points near a shared edge would add needless variance)
+    x, w = sample_points(patches, rows, order)
     out = np.zeros((len(rows), patches.n))
     start_rays = vis.rays
     step = max(1, RAYS_PER_BATCH // (p * m))

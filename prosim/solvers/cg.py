@@ -41,8 +41,7 @@ class ConjugateGradient(Solver):
                               f"{', '.join(CHOICES)}")
 
     def init(self, problem):
-        exchange = problem.areas[:, None] * problem.matrix
-        asymmetry = float(np.abs(exchange - exchange.T).max() / max(exchange.max(), 1e-300))
+        asymmetry = _asymmetry(problem.matrix, problem.areas)
         transmits = problem.back is not None and problem.transmittance.max() > 0
         symmetric = asymmetry <= self.reciprocity_tolerance and not transmits
         if not symmetric and self.nonsymmetric == "error":
@@ -136,3 +135,15 @@ class ConjugateGradient(Solver):
 
     def steps_needed(self, problem, tol):
         return 1.0  # Krylov methods: a few dozen steps at most for these well-conditioned systems
+
+
+def _asymmetry(matrix, areas, block=1024):
+    """max |A_i F_ij - A_j F_ji| / max A_i F_ij, in blocks of rows (no n^2 temporaries)."""
+    worst = largest = 0.0
+    for start in range(0, len(areas), block):
+        rows = slice(start, start + block)
+        mine = areas[rows, None] * matrix[rows]
+        theirs = (areas[:, None] * matrix[:, rows]).T
+        worst = max(worst, float(np.abs(mine - theirs).max()))
+        largest = max(largest, float(mine.max()))
+    return worst / max(largest, 1e-300)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from .base import Solver
-from .kernels import gauss_seidel_step, residual
+from .kernels import device_arrays, gauss_seidel_step, residual
 
 
 @dataclass(frozen=True)
@@ -21,10 +21,10 @@ class GaussSeidel(Solver):
 
     def init(self, problem):
         b = problem.emission.copy()
-        return {"radiosity": b, "residual": residual(problem, b)}
+        return {"radiosity": b, "residual": residual(problem, b), "device": device_arrays(problem)}
 
     def step(self, problem, state):
-        b, r = gauss_seidel_step(problem, state["radiosity"])
+        b, r = gauss_seidel_step(state["device"], state["radiosity"])
         return {**state, "radiosity": b, "residual": r}
 
     def steps_needed(self, problem, tol):

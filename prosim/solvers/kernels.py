@@ -37,26 +37,38 @@ def _compiled(name: str, transmits: bool):
     return jax.jit({"jacobi": jacobi, "gauss_seidel": gauss_seidel}[name])
 
 
-def _call(name, problem, b):
+def device_arrays(problem):
+    """F, T, rho, tau, E as jax float64 arrays, put on the device once per solve (copying a
+    large F at every step would cost more than the step)."""
     import jax
 
     transmits = problem.back is not None and problem.transmittance.max() > 0
     t = problem.back if transmits else np.zeros((1, 1))
     with jax.enable_x64(True):
-        out = _compiled(name, transmits)(
-            problem.matrix, t, problem.reflectance, problem.transmittance, problem.emission,
-            np.asarray(b, dtype=np.float64))
+        arrays = tuple(jax.device_put(np.asarray(a, dtype=np.float64)) for a in
+                       (problem.matrix, t, problem.reflectance, problem.transmittance,
+                        problem.emission))
+    return transmits, arrays
+
+
+def _call(name, device, b):
+    import jax
+
+    transmits, arrays = device
+    with jax.enable_x64(True):
+        out = _compiled(name, transmits)(*arrays, np.asarray(b, dtype=np.float64))
         return tuple(np.asarray(o) for o in out)
 
 
-def jacobi_step(problem, b):
-    """One Jacobi step: (new radiosity (n, 3), the residual of the old one (n, 3))."""
-    return _call("jacobi", problem, b)
+def jacobi_step(device, b):
+    """One Jacobi step: (new radiosity (n, 3), the residual of the old one (n, 3));
+    ``device`` from :func:`device_arrays`."""
+    return _call("jacobi", device, b)
 
 
-def gauss_seidel_step(problem, b):
+def gauss_seidel_step(device, b):
     """One Gauss-Seidel sweep: (new radiosity, its residual)."""
-    return _call("gauss_seidel", problem, b)
+    return _call("gauss_seidel", device, b)
 
 
 def residual(problem, b):
