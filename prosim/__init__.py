@@ -9,7 +9,7 @@ from .records import Camera, FormFactors, Patches, Scene, Solution
 from .scene.loader import load_scene
 
 
-def form_factors(patches, method="analytic", progress=False, back="auto", **knobs):
+def form_factors(patches, method="hemicube", progress=False, back="auto", **knobs):
     """The form-factor matrix of ``patches`` (see :mod:`prosim.formfactors`)."""
     from .formfactors import form_factors as compute
     return compute(patches, method, progress=progress, back=back, **knobs)

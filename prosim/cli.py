@@ -98,7 +98,7 @@ def main(argv=None):
             p.add_argument("--height", type=int, default=600)
     f = sub.add_parser("formfactors", help="compute a scene's form-factor matrix into a .npz")
     f.add_argument("scene", nargs="?", default="room", help="scene name or .py/.toml file")
-    f.add_argument("--method", default="analytic", help="form-factor method (registry name)")
+    f.add_argument("--method", default="hemicube", help="form-factor method (registry name)")
     f.add_argument("-k", "--knob", action="append", metavar="NAME=VALUE",
                    help="method parameter (repeatable)")
     f.add_argument("--patch-size", type=float, default=None, help="target patch edge length")

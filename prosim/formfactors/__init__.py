@@ -18,7 +18,7 @@ from .nusselt import Nusselt
 from .raycast import RayCast
 
 METHODS: dict[str, type[FormFactorMethod]] = {cls.name: cls for cls in (Analytic, Hemicube, Hybrid, Nusselt, RayCast)}
-DEFAULT_METHOD = "analytic"
+DEFAULT_METHOD = "hemicube"   # sees occlusion; analytic is the unoccluded reference
 
 
 def get_method(method: str | FormFactorMethod = DEFAULT_METHOD, **knobs) -> FormFactorMethod:
@@ -48,7 +48,7 @@ def form_factors(patches: Patches, method: str | FormFactorMethod = DEFAULT_METH
     return get_method(method, **knobs).matrix(patches, progress=progress, back=back)
 
 
-def view_factor(emitter, receiver, obstacles=(), method: str = DEFAULT_METHOD, **knobs) -> float:
+def view_factor(emitter, receiver, obstacles=(), method: str = "analytic", **knobs) -> float:
     """The view factor from one surface to another, area-weighted over their patches.
 
     Parameters

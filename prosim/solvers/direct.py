@@ -38,6 +38,8 @@ class Direct(Solver):
                 m = problem.operator(band)
                 np.negative(m, out=m)
                 m[np.diag_indices(n)] += 1.0
-                factors[key] = lu_factor(m, overwrite_a=True, check_finite=False)
-            b[:, band] = lu_solve(factors[key], problem.emission[:, band], check_finite=False)
+                # LAPACK works in column order: factor the transpose, a view, in place
+                factors[key] = lu_factor(m.T, overwrite_a=True, check_finite=False)
+            b[:, band] = lu_solve(factors[key], problem.emission[:, band], trans=1,
+                                  check_finite=False)
         return {"radiosity": b, "residual": problem.residual(b), "factored": len(keys)}
