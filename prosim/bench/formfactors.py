@@ -8,7 +8,6 @@ and convex) and per face against the closed forms; (c), (d) row sums against 1.
 """
 from __future__ import annotations
 
-import math
 import time
 import tracemalloc
 

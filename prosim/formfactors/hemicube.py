@@ -47,7 +47,7 @@ def hemicube_cells(resolution: int):
     delta form factors (c,), summing to 1."""
     edges = np.linspace(-1, 1, resolution + 1)
     side = np.linspace(0, 1, resolution // 2 + 1)
-    squares, centres = [], []
+    squares = []
     for a in range(resolution):
         for b in range(resolution):
             x0, x1, y0, y1 = edges[a], edges[a + 1], edges[b], edges[b + 1]

@@ -12,7 +12,6 @@ convergence would need rather than stopping silently.
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from typing import Any, ClassVar
 

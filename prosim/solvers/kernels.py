@@ -37,6 +37,15 @@ def _compiled(name: str, transmits: bool):
     return jax.jit({"jacobi": jacobi, "gauss_seidel": gauss_seidel}[name])
 
 
+def _float64():
+    """jax's float64 mode, for this block only (the user's own jax setting is left alone)."""
+    import jax
+    if hasattr(jax, "enable_x64"):
+        return jax.enable_x64(True)
+    from jax.experimental import enable_x64  # jax before 0.6
+    return enable_x64()
+
+
 def device_arrays(problem):
     """F, T, rho, tau, E as jax float64 arrays, put on the device once per solve (copying a
     large F at every step would cost more than the step)."""
@@ -44,7 +53,7 @@ def device_arrays(problem):
 
     transmits = problem.back is not None and problem.transmittance.max() > 0
     t = problem.back if transmits else np.zeros((1, 1))
-    with jax.enable_x64(True):
+    with _float64():
         arrays = tuple(jax.device_put(np.asarray(a, dtype=np.float64)) for a in
                        (problem.matrix, t, problem.reflectance, problem.transmittance,
                         problem.emission))
@@ -52,10 +61,8 @@ def device_arrays(problem):
 
 
 def _call(name, device, b):
-    import jax
-
     transmits, arrays = device
-    with jax.enable_x64(True):
+    with _float64():
         out = _compiled(name, transmits)(*arrays, np.asarray(b, dtype=np.float64))
         return tuple(np.asarray(o) for o in out)
 
