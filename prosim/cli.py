@@ -68,6 +68,9 @@ def cmd_formfactors(args):
     print(f"  {F.cost['seconds']:.2f} s; row sums {sums.min():.6f} .. {sums.max():.6f} "
           f"(closed scene: 1); reciprocity error {F.reciprocity_error():.2e}; "
           f"{int(np.count_nonzero(F.matrix))} non-zero entries")
+    if F.back is not None:
+        rows = int(np.count_nonzero(F.back.any(axis=1)))
+        print(f"  transmission (back) factors for {rows} transmitting patches")
     from .formfactors import get_method
     if not get_method(args.method, **_params(args.knob)).handles_occlusion:
         print(f"  ({F.method} ignores occlusion: where something blocks the view, rows sum "
