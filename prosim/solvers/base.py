@@ -55,19 +55,15 @@ class Problem:
     def n(self) -> int:
         return len(self.areas)
 
-    def operator(self, band: int | None = None) -> np.ndarray:
-        """K = diag(rho) F + diag(tau) T, (n, n) for one band or (3, n, n) for all."""
+    def operator(self, band: int) -> np.ndarray:
+        """(n, n) K = diag(rho) F + diag(tau) T of one colour band (a new array)."""
         if self.matrix is None:
             raise SolverError("this solver needs the stored form-factor matrix; compute it with "
                               "prosim.form_factors(patches, method), or use solver='progressive'")
-        bands = range(3) if band is None else [band]
-        out = []
-        for b in bands:
-            k = self.reflectance[:, b, None] * self.matrix
-            if self.back is not None:
-                k = k + self.transmittance[:, b, None] * self.back
-            out.append(k)
-        return np.stack(out) if band is None else out[0]
+        k = self.reflectance[:, band, None] * self.matrix
+        if self.back is not None:
+            k += self.transmittance[:, band, None] * self.back
+        return k
 
     def residual(self, radiosity: np.ndarray) -> np.ndarray:
         """(n, 3): E + K B - B."""
