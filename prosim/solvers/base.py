@@ -71,11 +71,24 @@ class Problem:
         return residual(self, radiosity)
 
     def spectral_bound(self) -> float:
-        """An upper bound on the spectral radius of K (its largest row sum)."""
-        bound = self.reflectance * self.matrix.sum(axis=1)[:, None]
+        """The spectral radius of K, or an upper bound on it: the largest row sum, and where
+        that reaches 1 (loose factors, transmission) the Perron root by power iteration."""
+        rows = self.reflectance * self.matrix.sum(axis=1)[:, None]
         if self.back is not None:
-            bound = bound + self.transmittance * self.back.sum(axis=1)[:, None]
-        return float(bound.max())
+            rows = rows + self.transmittance * self.back.sum(axis=1)[:, None]
+        bound = float(rows.max())
+        if bound < 1:
+            return bound
+        # K >= 0: the power iteration from a positive vector converges to the Perron root
+        x = np.ones_like(self.emission)
+        estimate = bound
+        for _ in range(60):
+            y = self.reflectance * (self.matrix @ x)
+            if self.back is not None:
+                y = y + self.transmittance * (self.back @ x)
+            estimate = float((y.sum(axis=0) / x.sum(axis=0)).max())
+            x = y / np.maximum(y.max(axis=0), 1e-300)
+        return estimate
 
 
 def make_problem(patches: Patches, form_factors: FormFactors | None, method=None) -> Problem:
@@ -153,6 +166,13 @@ def run(solver: Solver, problem: Problem, tol: float, max_steps: int, progress: 
     if not (isinstance(max_steps, (int, np.integer)) and max_steps >= 1):
         raise SolverError(f"max_steps is {max_steps!r}; give a positive integer")
     needed = solver.steps_needed(problem, tol)
+    if problem.matrix is not None and solver.kind != "direct":
+        radius = problem.spectral_bound()
+        if radius >= 1:
+            raise SolverError(f"the system does not converge: the spectral radius of rho F + tau T "
+                              f"is about {radius:.4f} >= 1 (form factors whose rows sum above 1, "
+                              "e.g. an unoccluded method in an occluded scene); use factors that "
+                              "see occlusion, or solver='direct'")
     if needed > max_steps:
         raise SolverError(f"{solver.name} would need about {needed:.3g} steps to reach "
                           f"tol={tol} (the system converges slowly: reflectances near 1) but "

@@ -189,3 +189,33 @@ def test_solutions_save_and_load_with_their_patches(tmp_path):
     assert loaded.solver == "gauss_seidel" and loaded.steps == solution.steps
     assert np.array_equal(loaded.patches.corners, patches.corners)
     assert loaded.patches.materials == patches.materials
+
+
+def test_float32_factors_are_solved_in_float64_without_loss():
+    patches, F = furnace(0.9)
+    single = FormFactors(F.matrix.astype(np.float32), F.areas, "analytic (float32)")
+    assert single.matrix.dtype == np.float64          # the record keeps float64
+    for name in ALL:
+        B = solve(patches, single, name, tol=1e-9, max_steps=200_000).radiosity
+        assert np.all(np.isfinite(B))
+        # float32 rounding of F (~6e-8) is amplified by at most 1 / (1 - rho) = 10
+        assert np.allclose(B, solve(patches, F, "direct").radiosity, rtol=2e-5), name
+
+
+def test_reflectance_plus_transmittance_near_one_stays_finite_and_honest():
+    patches = prosim.make_patches(prosim.load_scene("hollow_pyramid"), max_edge=0.5)
+    names = [m.name for m in patches.materials]
+    nearly = Material("nearly lossless glass", reflectance=(0.5, 0.5, 0.5),
+                      transmittance=(0.499, 0.499, 0.499))
+    materials = [nearly if m.name == "frosted glass" else m for m in patches.materials]
+    glassy = Patches.from_corners(patches.vertices, patches.corners, patches.material, materials,
+                                  patches.source_face, patches.region)
+    F = prosim.form_factors(glassy, "raycast", samples=4)
+    B = solve(glassy, F, "direct").radiosity
+    assert np.all(np.isfinite(B)) and B.min() >= 0
+    glass = glassy.material == names.index("frosted glass")
+    # the cavity's light gets out almost without loss: the glass glows brighter than the room
+    assert B[glass].mean() > B[glassy.material == names.index("walls")].mean()
+    # an iterative solver says how long it would take instead of stopping early
+    with pytest.raises(SolverError, match="would need about"):
+        solve(glassy, F, "jacobi", tol=1e-12, max_steps=50)
