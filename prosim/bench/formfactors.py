@@ -13,6 +13,8 @@ import tracemalloc
 
 import numpy as np
 
+from ..testing import unit_cube
+
 # knob settings benchmarked per method (the registry decides which methods exist)
 SETTINGS = {
     "analytic": [{}],
@@ -21,38 +23,6 @@ SETTINGS = {
     "nusselt": [{"points": 1, "rays": 1024}, {"points": 4, "rays": 1024}],
     "raycast": [{"samples": 4}, {"samples": 16}],
 }
-
-
-def _cube(n, inner=None):
-    from ..materials import Material
-    from ..records import Patches
-
-    grey = Material("grey", reflectance=(0.5, 0.5, 0.5))
-    polygons = _box(np.zeros(3), np.ones(3), n, inward=True)
-    if inner is not None:
-        lo = np.full(3, 0.5 - inner / 2)
-        polygons += _box(lo, lo + inner, max(1, n // 2), inward=False)
-    return Patches.from_polygons(polygons, grey, name=f"cube {n}")
-
-
-def _box(lo, hi, n, inward):
-    out = []
-    for axis in range(3):
-        others = [k for k in range(3) if k != axis]
-        gu = np.linspace(lo[others[0]], hi[others[0]], n + 1)
-        gv = np.linspace(lo[others[1]], hi[others[1]], n + 1)
-        for side, value in ((0, lo[axis]), (1, hi[axis])):
-            towards = (1 if side == 0 else -1) * (1 if inward else -1)
-            for a in range(n):
-                for b in range(n):
-                    p = np.zeros((4, 3))
-                    p[:, others[0]] = [gu[a], gu[a + 1], gu[a + 1], gu[a]]
-                    p[:, others[1]] = [gv[b], gv[b], gv[b + 1], gv[b + 1]]
-                    p[:, axis] = value
-                    if np.sign(np.cross(p[1] - p[0], p[2] - p[0])[axis]) != towards:
-                        p = p[::-1]
-                    out.append(p)
-    return out
 
 
 def _measure(method, patches, memory=True):
@@ -107,7 +77,7 @@ def bench_formfactors(quick=False):
                   f"{abs(value - cf.perpendicular_rectangles(1, 1, 1)):.2e}, {t * 1e3:.1f} ms")
             times = []
             for n in sizes:
-                patches = _cube(n)
+                patches = unit_cube(n)
                 F, t, peak = _measure(method, patches, memory=n <= 8)
                 times.append(t)
                 if name == "analytic":
@@ -129,7 +99,7 @@ def bench_formfactors(quick=False):
                 slope = np.polyfit(np.log(sizes[1:]), np.log(times[1:]), 1)[0]
                 print(f"    time ~ n^{slope:.2f} (patches^{slope / 2:.2f})")
             for n in sizes[-2:]:
-                patches = _cube(n, inner=0.5)
+                patches = unit_cube(n, inner=0.5)
                 F, t, peak = _measure(method, patches, memory=n <= 8)
                 note = "" if method.handles_occlusion else " (ignores occlusion)"
                 print(f"(d) cube around a cube n={n:2d} ({patches.n:4d} patches): {t:7.2f} s, "

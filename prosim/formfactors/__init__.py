@@ -5,11 +5,10 @@
 """
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from ..records import FormFactors, Patches
+from ..registry import instantiate
 from .analytic import Analytic
 from .base import FormFactorError, FormFactorMethod
 from .hemicube import Hemicube
@@ -28,16 +27,7 @@ def get_method(method: str | FormFactorMethod = DEFAULT_METHOD, **knobs) -> Form
             raise FormFactorError(f"knobs {sorted(knobs)} given with a ready {method.name!r} "
                                   "method; set them on the method instead")
         return method
-    if method not in METHODS:
-        raise FormFactorError(f"unknown form-factor method {method!r}; valid methods: "
-                              f"{', '.join(sorted(METHODS))}")
-    cls = METHODS[method]
-    valid = [f.name for f in dataclasses.fields(cls)]
-    unknown = sorted(set(knobs) - set(valid))
-    if unknown:
-        raise FormFactorError(f"method {method!r} has no knob {', '.join(map(repr, unknown))}; "
-                              f"its knobs: {', '.join(valid) or '(none)'}")
-    return cls(**knobs)
+    return instantiate(METHODS, method, knobs, "form-factor method", FormFactorError)
 
 
 def form_factors(patches: Patches, method: str | FormFactorMethod = DEFAULT_METHOD,

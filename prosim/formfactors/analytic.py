@@ -30,14 +30,11 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import FormFactorError, FormFactorMethod
+from .base import FormFactorError, PairwiseMethod
 from .polygons import clip_to_front, kernel_quadrature, polygon_to_polygon
 
-PAIRS_PER_BATCH = 20_000
-
-
 @dataclass(frozen=True)
-class Analytic(FormFactorMethod):
+class Analytic(PairwiseMethod):
     far_ratio: float = 50.0
 
     name: ClassVar[str] = "analytic"
@@ -48,48 +45,9 @@ class Analytic(FormFactorMethod):
             raise FormFactorError(f"analytic: far_ratio is {self.far_ratio}; use 10 or more "
                                   "(closer pairs need the contour integral)")
 
-    def _matrix(self, patches, progress):
-        from tqdm import tqdm
-
-        n = patches.n
-        i, j = np.triu_indices(n, k=1)
-        exchange = np.zeros((n, n))
-        counts = {"pairs": 0}
-        batches = range(0, len(i), PAIRS_PER_BATCH)
-        for start in tqdm(batches, desc="form factors (analytic)", disable=not progress,
-                          unit="batch"):
-            bi, bj = i[start:start + PAIRS_PER_BATCH], j[start:start + PAIRS_PER_BATCH]
-            values, c = self._exchange(patches, bi, bj)
-            exchange[bi, bj] = values
-            counts["pairs"] += c
-        exchange = exchange + exchange.T
-        return exchange / patches.areas[:, None], counts
-
-    def _rows(self, patches, rows):
-        n = patches.n
-        out = np.zeros((len(rows), n))
-        counts = {"pairs": 0}
-        for k, i in enumerate(rows):
-            j = np.delete(np.arange(n), i)
-            values, c = self._exchange(patches, np.full(len(j), i), j)
-            out[k, j] = values / patches.areas[i]
-            counts["pairs"] += c
-        return out, counts
-
-    def _back_rows(self, patches, rows):
-        n = patches.n
-        out = np.zeros((len(rows), n))
-        counts = {"pairs": 0}
-        for k, i in enumerate(rows):
-            j = np.delete(np.arange(n), i)
-            values, c = unoccluded_exchange(patches, np.full(len(j), i), j, self.far_ratio,
-                                            back=True)
-            out[k, j] = values / patches.areas[i]
-            counts["pairs"] += c
-        return out, counts
-
-    def _exchange(self, patches, i, j):
-        return unoccluded_exchange(patches, i, j, self.far_ratio)
+    def _exchange(self, patches, i, j, back=False):
+        values, seen = unoccluded_exchange(patches, i, j, self.far_ratio, back=back)
+        return values, {"pairs": seen}
 
 
 def unoccluded_exchange(patches, i, j, far_ratio=50.0, back=False):

@@ -108,3 +108,60 @@ class FormFactorMethod:
         if not isinstance(patches, Patches):
             raise FormFactorError(f"form factors need prosim Patches, got {type(patches).__name__}; "
                                   "make them with prosim.make_patches(scene)")
+
+
+PAIRS_PER_BATCH = 20_000
+
+
+@dataclasses.dataclass(frozen=True)
+class PairwiseMethod(FormFactorMethod):
+    """A method that computes the exchange A_i F_ij (= A_j F_ji) pair by pair.
+
+    Subclasses implement ``_exchange(patches, i, j, back=False) -> (values (b,), counts)``
+    for pairs i < j (``back``: from the back of each i, any order). The matrix is built from
+    the upper triangle, so it is exactly reciprocal, and a row asks for the same ordered pairs,
+    so it equals the matrix's row exactly.
+    """
+
+    def _exchange(self, patches, i, j, back=False):
+        raise NotImplementedError
+
+    def _matrix(self, patches, progress):
+        from tqdm import tqdm
+
+        n = patches.n
+        i, j = np.triu_indices(n, k=1)
+        exchange = np.zeros((n, n))
+        totals: dict = {}
+        for start in tqdm(range(0, len(i), PAIRS_PER_BATCH), desc=f"form factors ({self.name})",
+                          disable=not progress, unit="batch"):
+            bi, bj = i[start:start + PAIRS_PER_BATCH], j[start:start + PAIRS_PER_BATCH]
+            exchange[bi, bj], counts = self._exchange(patches, bi, bj)
+            _add(totals, counts)
+        exchange = exchange + exchange.T
+        return exchange / patches.areas[:, None], totals
+
+    def _rows(self, patches, rows):
+        return self._pair_rows(patches, rows, back=False)
+
+    def _back_rows(self, patches, rows):
+        return self._pair_rows(patches, rows, back=True)
+
+    def _pair_rows(self, patches, rows, back):
+        n = patches.n
+        out = np.zeros((len(rows), n))
+        totals: dict = {}
+        for k, i in enumerate(rows):
+            j = np.delete(np.arange(n), i)
+            if back:
+                values, counts = self._exchange(patches, np.full(len(j), i), j, back=True)
+            else:
+                values, counts = self._exchange(patches, np.minimum(i, j), np.maximum(i, j))
+            out[k, j] = values / patches.areas[i]
+            _add(totals, counts)
+        return out, totals
+
+
+def _add(totals: dict, counts: dict) -> None:
+    for key, value in counts.items():
+        totals[key] = totals.get(key, 0) + value

@@ -32,17 +32,16 @@ from typing import ClassVar
 import numpy as np
 
 from .analytic import unoccluded_exchange
-from .base import FormFactorError, FormFactorMethod, quick
+from .base import FormFactorError, PairwiseMethod, quick
 from .polygons import point_to_point
 from .sampling import hashed_uniform, stratified_points
 from .visibility import Visibility
 
-PAIRS_PER_BATCH = 20_000
 ESTIMATORS = ("visibility", "wallace")
 
 
 @dataclass(frozen=True)
-class RayCast(FormFactorMethod):
+class RayCast(PairwiseMethod):
     samples: int = field(default_factory=lambda: 4 if quick() else 16)
     estimator: str = "visibility"
     seed: int = 0
@@ -56,48 +55,6 @@ class RayCast(FormFactorMethod):
         if self.estimator not in ESTIMATORS:
             raise FormFactorError(f"raycast: estimator {self.estimator!r} is not one of "
                                   f"{', '.join(ESTIMATORS)}")
-
-    def _matrix(self, patches, progress):
-        from tqdm import tqdm
-
-        n = patches.n
-        i, j = np.triu_indices(n, k=1)
-        exchange = np.zeros((n, n))
-        counts = {"pairs": 0, "rays": 0}
-        for start in tqdm(range(0, len(i), PAIRS_PER_BATCH), desc="form factors (raycast)",
-                          disable=not progress, unit="batch"):
-            bi, bj = i[start:start + PAIRS_PER_BATCH], j[start:start + PAIRS_PER_BATCH]
-            values, c = self._exchange(patches, bi, bj)
-            exchange[bi, bj] = values
-            for key in counts:
-                counts[key] += c[key]
-        exchange = exchange + exchange.T
-        return exchange / patches.areas[:, None], counts
-
-    def _rows(self, patches, rows):
-        n = patches.n
-        out = np.zeros((len(rows), n))
-        counts = {"pairs": 0, "rays": 0}
-        for k, i in enumerate(rows):
-            j = np.delete(np.arange(n), i)
-            lo, hi = np.minimum(i, j), np.maximum(i, j)  # the same samples as the matrix
-            values, c = self._exchange(patches, lo, hi)
-            out[k, j] = values / patches.areas[i]
-            for key in counts:
-                counts[key] += c[key]
-        return out, counts
-
-    def _back_rows(self, patches, rows):
-        n = patches.n
-        out = np.zeros((len(rows), n))
-        counts = {"pairs": 0, "rays": 0}
-        for k, i in enumerate(rows):
-            j = np.delete(np.arange(n), i)
-            values, c = self._exchange(patches, np.full(len(j), i), j, back=True)
-            out[k, j] = values / patches.areas[i]
-            for key in counts:
-                counts[key] += c[key]
-        return out, counts
 
     def _exchange(self, patches, i, j, back=False):
         """A_i F_ij for pairs i < j (each pair's samples depend only on the pair); with

@@ -57,37 +57,26 @@ def facet_solid(shape, tolerance: float):
     """
     faces = shape.faces()
     eps = 1e-8 * max(1.0, _size(shape))  # points closer than this to an edge lie on it
-    points: list[np.ndarray] = []     # blocks of (k, 3) points, concatenated at the end
-    triangles, face_of = [], []
-    offset = 0
-    curved_points = []                # (k, 3) grid points of every curved face
-    planar = []
-    for k, face in enumerate(faces):
-        kind = face.geom_type.name.lower()
+    # curved faces first: the planar faces take the curved faces' points on their edges
+    order = sorted(range(len(faces)), key=lambda k: faces[k].geom_type.name == "PLANE")
+    pieces = []                       # (face index, points (p, 3), triangles (t, 3))
+    curved = None
+    for k in order:
+        kind = faces[k].geom_type.name.lower()
         if kind == "plane":
-            planar.append(k)
-            continue
-        grid = _revolved_face(face, kind, tolerance)
-        if grid is None:
+            if curved is None:        # every curved face is done by now
+                curved = np.concatenate([p for _, p, _ in pieces] or [np.zeros((0, 3))])
+            piece = _planar_face(faces[k], curved, eps)
+        else:
+            piece = _revolved_face(faces[k], kind, tolerance)
+        if piece is None:
             return None
-        pts, tris = grid
-        points.append(pts)
-        triangles.append(tris + offset)
-        face_of.append(np.full(len(tris), k))
-        curved_points.append(pts)
-        offset += len(pts)
-    curved = np.concatenate(curved_points) if curved_points else np.zeros((0, 3))
-    for k in planar:
-        filled = _planar_face(faces[k], curved, eps)
-        if filled is None:
-            return None
-        pts, tris = filled
-        points.append(pts)
-        triangles.append(tris + offset)
-        face_of.append(np.full(len(tris), k))
-        offset += len(pts)
-    vertices, inverse = merge_close_points(np.concatenate(points))
-    return vertices, inverse[np.concatenate(triangles)], np.concatenate(face_of)
+        pieces.append((k, *piece))
+    offsets = np.cumsum([0] + [len(p) for _, p, _ in pieces])
+    vertices, inverse = merge_close_points(np.concatenate([p for _, p, _ in pieces]))
+    triangles = np.concatenate([t + o for (_, _, t), o in zip(pieces, offsets)])
+    face_of = np.concatenate([np.full(len(t), k) for k, _, t in pieces])
+    return vertices, inverse[triangles], face_of
 
 
 def _size(shape) -> float:

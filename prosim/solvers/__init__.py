@@ -4,9 +4,8 @@
 """
 from __future__ import annotations
 
-import dataclasses
-
 from ..records import FormFactors, Patches, Solution
+from ..registry import instantiate
 from .base import Problem, Solver, SolverError, make_problem, run
 from .cg import ConjugateGradient
 from .direct import Direct
@@ -23,16 +22,7 @@ DIRECT_LIMIT = 4000          # patches: above this, LU's n^3 loses to iterating
 def get_solver(solver: str | Solver = "gauss_seidel", **knobs) -> Solver:
     if isinstance(solver, Solver):
         return solver
-    if solver not in SOLVERS:
-        raise SolverError(f"unknown solver {solver!r}; valid solvers: "
-                          f"{', '.join(sorted(SOLVERS))} or 'auto'")
-    cls = SOLVERS[solver]
-    valid = [f.name for f in dataclasses.fields(cls)]
-    unknown = sorted(set(knobs) - set(valid))
-    if unknown:
-        raise SolverError(f"solver {solver!r} has no knob {', '.join(map(repr, unknown))}; "
-                          f"its knobs: {', '.join(valid) or '(none)'}")
-    return cls(**knobs)
+    return instantiate(SOLVERS, solver, knobs, "solver", SolverError, also=" or 'auto'")
 
 
 def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gauss_seidel",
