@@ -3,8 +3,10 @@
 Cases (issue 3): (a) two unit squares face to face, 0.1 .. 5 apart; (b) perpendicular unit
 squares sharing an edge; (c) the inside of a unit cube, n x n patches per face; (d) the same
 cube around a centred cube of side 0.5 (n/2 x n/2 per face), which blocks. Errors: (a), (b)
-against Howell's closed forms; (c) per entry against ``analytic`` (exact there, unoccluded
-and convex) and per face against the closed forms; (c), (d) row sums against 1.
+against Howell's closed forms; (c) ``analytic`` per entry against the rectilinear closed form
+(on sampled pairs, every pair that shares an edge among them), the others per entry against
+``analytic`` and per face against the closed forms; (d) per entry against a reference that
+two quadratures of ``nishita``'s exact shadows agree on (printed); (c), (d) row sums.
 """
 from __future__ import annotations
 
@@ -17,7 +19,8 @@ from ..testing import unit_cube
 
 # knob settings benchmarked per method (the registry decides which methods exist)
 SETTINGS = {
-    "analytic": [{}],
+    "analytic": [{}, {"tol": 1e-9}],
+    "nishita": [{"order": 2}, {"order": 3}, {"order": 3, "side": "row"}],
     "hemicube": [{"resolution": 32}, {"resolution": 64}, {"resolution": 64, "sample_order": 2}],
     "hybrid": [{"resolution": 64}, {"resolution": 64, "sample_order": 2}],
     "nusselt": [{"points": 1, "rays": 1024}, {"points": 4, "rays": 1024}],
@@ -50,6 +53,36 @@ def _pair(method, a, b):
     return value, time.perf_counter() - start
 
 
+def _closed_form_error(F, patches, samples=300, seed=0):
+    """Max |F_ij - exact| over sampled pairs of a cube's patches on different faces (the
+    closed form is exact there), always including pairs that share an edge."""
+    from ..formfactors import closed_forms as cf
+
+    rng = np.random.default_rng(seed)
+    n = patches.n
+    face = np.repeat(np.arange(6), n // 6)
+    i, j = rng.integers(0, n, samples), rng.integers(0, n, samples)
+    shared = np.array([(a, b) for a in range(0, n, max(1, n // 60)) for b in range(n)
+                       if face[a] != face[b] and len(set(patches.corners[a]) & set(patches.corners[b])) == 2])
+    if len(shared):
+        i, j = np.concatenate([i, shared[:, 0]]), np.concatenate([j, shared[:, 1]])
+    keep = face[i] != face[j]
+    errors = [abs(F[a, b] - cf.rectilinear_polygons(patches.polygons([a])[0], patches.polygons([b])[0])
+                  / patches.areas[a]) for a, b in zip(i[keep], j[keep])]
+    return max(errors), int(keep.sum())
+
+
+def _blocked_reference(n, order=8):
+    """(d)'s reference: nishita at a high order, its quadrature over the lower and the higher
+    patch of each pair (the same exact shadows, kinks in other places); and their gap."""
+    from ..formfactors import get_method
+
+    patches = unit_cube(n, inner=0.5)
+    lower = get_method("nishita", order=order).matrix(patches).matrix
+    higher = get_method("nishita", order=order, side="higher").matrix(patches).matrix
+    return 0.5 * (lower + higher), float(np.abs(lower - higher).max())
+
+
 def bench_formfactors(quick=False):
     from ..formfactors import METHODS, get_method
     from ..formfactors import closed_forms as cf
@@ -58,6 +91,12 @@ def bench_formfactors(quick=False):
     print("prosim bench formfactors: errors against closed forms / analytic; time; peak memory")
     square = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
     references = {}
+    blocked = {}
+    for n in sizes[-2:]:
+        start = time.perf_counter()
+        blocked[n], gap = _blocked_reference(n)
+        print(f"(d) reference n={n:2d}: nishita order 8 over the lower / higher patch agree to "
+              f"{gap:.1e} (max abs), {time.perf_counter() - start:.0f} s")
     for name in METHODS:
         for knobs in SETTINGS.get(name, [{}]):
             method = get_method(name, **knobs)
@@ -80,17 +119,20 @@ def bench_formfactors(quick=False):
                 patches = unit_cube(n)
                 F, t, peak = _measure(method, patches, memory=n <= 8)
                 times.append(t)
-                if name == "analytic":
+                if name == "analytic" and not knobs:
                     references[n] = F.matrix
-                entry = (np.abs(F.matrix - references[n]).max()
-                         if n in references and name != "analytic" else float("nan"))
+                if name == "analytic":
+                    entry, checked = _closed_form_error(F.matrix, patches)
+                else:
+                    entry = np.abs(F.matrix - references[n]).max() if n in references else float("nan")
                 face = np.repeat(np.arange(6), n * n)
                 per_face = np.array([[F.matrix[face == a][:, face == b].sum() / (n * n)
                                       for b in range(6)] for a in range(6)])
                 exact_face = np.where(np.eye(6, dtype=bool), 0.0, cf.perpendicular_rectangles(1, 1, 1))
                 for a in range(6):
                     exact_face[a, a ^ 1] = cf.parallel_rectangles(1, 1, 1)  # faces 2k, 2k+1 face each other
-                entry_text = "reference" if name == "analytic" else f"{entry:.1e}"
+                entry_text = f"{entry:.1e}" + (f" ({checked} pairs, closed form)"
+                                                 if name == "analytic" else "")
                 print(f"(c) cube n={n:2d} ({patches.n:4d} patches): {t:7.2f} s, "
                       f"{patches.n ** 2 / t:9.3g} entries/s, peak {peak / 2 ** 20:6.1f} MiB, "
                       f"face error {np.abs(per_face - exact_face).max():.1e}, entry error "
@@ -103,5 +145,6 @@ def bench_formfactors(quick=False):
                 F, t, peak = _measure(method, patches, memory=n <= 8)
                 note = "" if method.handles_occlusion else " (ignores occlusion)"
                 print(f"(d) cube around a cube n={n:2d} ({patches.n:4d} patches): {t:7.2f} s, "
-                      f"peak {peak / 2 ** 20:6.1f} MiB, row-sum error "
+                      f"peak {peak / 2 ** 20:6.1f} MiB, entry error "
+                      f"{np.abs(F.matrix - blocked[n]).max():.1e}, row-sum error "
                       f"{np.abs(F.row_sums() - 1).max():.1e}{note}")

@@ -13,10 +13,12 @@ from .analytic import Analytic
 from .base import FormFactorError, FormFactorMethod
 from .hemicube import Hemicube
 from .hybrid import Hybrid
+from .nishita import Nishita
 from .nusselt import Nusselt
 from .raycast import RayCast
 
-METHODS: dict[str, type[FormFactorMethod]] = {cls.name: cls for cls in (Analytic, Hemicube, Hybrid, Nusselt, RayCast)}
+METHODS: dict[str, type[FormFactorMethod]] = {
+    cls.name: cls for cls in (Analytic, Hemicube, Hybrid, Nishita, Nusselt, RayCast)}
 DEFAULT_METHOD = "hemicube"   # sees occlusion; analytic is the unoccluded reference
 
 

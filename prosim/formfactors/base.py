@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import threading
 import time
+import weakref
 from typing import ClassVar
 
 import numpy as np
@@ -21,6 +23,23 @@ from ..records import FormFactors, Patches
 
 class FormFactorError(ProsimError):
     """A form-factor method was asked for something it cannot do."""
+
+
+_CACHE: dict[tuple[int, str], tuple] = {}
+_CACHE_LOCK = threading.Lock()
+
+
+def cached_on(patches: Patches, key: str, build):
+    """``build(patches)``, kept while ``patches`` lives (patches are immutable): per-patch data
+    that many pairs or rows share, such as a BVH or Gauss rules."""
+    slot = (id(patches), key)
+    with _CACHE_LOCK:
+        hit = _CACHE.get(slot)
+        if hit is not None and hit[0]() is patches:
+            return hit[1]
+        value = build(patches)
+        _CACHE[slot] = (weakref.ref(patches, lambda _: _CACHE.pop(slot, None)), value)
+        return value
 
 
 def quick() -> bool:
@@ -113,32 +132,55 @@ class FormFactorMethod:
 PAIRS_PER_BATCH = 20_000
 
 
+def worker_count() -> int:
+    """Threads for pairwise work: the cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
 @dataclasses.dataclass(frozen=True)
 class PairwiseMethod(FormFactorMethod):
     """A method that computes the exchange A_i F_ij (= A_j F_ji) pair by pair.
 
-    Subclasses implement ``_exchange(patches, i, j, back=False) -> (values (b,), counts)``
-    for pairs i < j (``back``: from the back of each i, any order). The matrix is built from
-    the upper triangle, so it is exactly reciprocal, and a row asks for the same ordered pairs,
-    so it equals the matrix's row exactly.
+    Subclasses implement ``_exchange(patches, i, j, back=False) -> (values, counts)`` for
+    pairs i < j (``back``: from the back of each i, any order). ``values`` is (b,) A_i F_ij =
+    A_j F_ji: the matrix is built from the upper triangle, so it is exactly reciprocal; or
+    (2, b): A_i F_ij and A_j F_ji computed apart (a method that integrates over each row's own
+    patch). A row asks for the same ordered pairs, so it equals the matrix's row exactly.
     """
 
     def _exchange(self, patches, i, j, back=False):
         raise NotImplementedError
 
     def _matrix(self, patches, progress):
+        from concurrent.futures import ThreadPoolExecutor, as_completed
+
         from tqdm import tqdm
 
         n = patches.n
         i, j = np.triu_indices(n, k=1)
         exchange = np.zeros((n, n))
         totals: dict = {}
-        for start in tqdm(range(0, len(i), PAIRS_PER_BATCH), desc=f"form factors ({self.name})",
-                          disable=not progress, unit="batch"):
+        starts = range(0, len(i), PAIRS_PER_BATCH)
+
+        def batch(start):
             bi, bj = i[start:start + PAIRS_PER_BATCH], j[start:start + PAIRS_PER_BATCH]
-            exchange[bi, bj], counts = self._exchange(patches, bi, bj)
-            _add(totals, counts)
-        exchange = exchange + exchange.T
+            values, counts = self._exchange(patches, bi, bj)
+            if values.ndim == 2:
+                exchange[bi, bj], exchange[bj, bi] = values
+            else:
+                exchange[bi, bj] = exchange[bj, bi] = values
+            return counts
+
+        # numpy lets go of the GIL inside its loops, so batches on threads use every core
+        with ThreadPoolExecutor(worker_count()) as pool, \
+                tqdm(total=len(starts), desc=f"form factors ({self.name})", disable=not progress,
+                     unit="batch") as bar:
+            for done in as_completed([pool.submit(batch, start) for start in starts]):
+                _add(totals, done.result())
+                bar.update()
         return exchange / patches.areas[:, None], totals
 
     def _rows(self, patches, rows):
@@ -157,6 +199,8 @@ class PairwiseMethod(FormFactorMethod):
                 values, counts = self._exchange(patches, np.full(len(j), i), j, back=True)
             else:
                 values, counts = self._exchange(patches, np.minimum(i, j), np.maximum(i, j))
+                if values.ndim == 2:  # row i's own values: the first where i is the lower index
+                    values = np.where(i < j, values[0], values[1])
             out[k, j] = values / patches.areas[i]
             _add(totals, counts)
         return out, totals

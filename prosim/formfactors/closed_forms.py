@@ -62,3 +62,55 @@ def inside_sphere(area_to: float, radius: float) -> float:
     """From anything on the inside of a sphere to a piece of it of area ``area_to``."""
     with mp.workdps(DIGITS):
         return float(mp.mpf(area_to) / (4 * mp.pi * mp.mpf(radius) ** 2))
+
+
+def rectilinear_polygons(poly_i, poly_j) -> float:
+    """A_i F_ij between two planar polygons whose edges are pairwise parallel or perpendicular
+    (axis-aligned rectangles in parallel or perpendicular planes, at any offsets), each wholly
+    in front of the other: Sparrow's contour integral done in closed form.
+
+    Only parallel edges contribute (e . f = 0 otherwise), and for two parallel segments the
+    double integral of ln r is elementary: with u the offset along them and h their distance,
+    d^2 H / du^2 = ln sqrt(u^2 + h^2) for H(u) = (u^2 - h^2)/4 ln(u^2 + h^2) - 3u^2/4
+    + h u atan(u / h). Evaluated with mpmath, so the terms' cancellation costs no digits.
+
+    Parameters
+    ----------
+    poly_i, poly_j : (k, 3) float, counter-clockwise seen from the side each faces
+    """
+    with mp.workdps(DIGITS):
+        P = [[mp.mpf(float(c)) for c in p] for p in poly_i]
+        Q = [[mp.mpf(float(c)) for c in q] for q in poly_j]
+        total = mp.mpf(0)
+        for a in range(len(P)):
+            e = [P[(a + 1) % len(P)][k] - P[a][k] for k in range(3)]
+            L1 = mp.sqrt(sum(x * x for x in e))
+            for b in range(len(Q)):
+                f = [Q[(b + 1) % len(Q)][k] - Q[b][k] for k in range(3)]
+                L2 = mp.sqrt(sum(x * x for x in f))
+                if L1 == 0 or L2 == 0:
+                    continue
+                cos = sum(x * y for x, y in zip(e, f)) / (L1 * L2)
+                if abs(cos) < mp.mpf("1e-20"):
+                    continue
+                if abs(abs(cos) - 1) > mp.mpf("1e-12"):
+                    raise ValueError("rectilinear_polygons: edges must be parallel or perpendicular")
+                sigma = 1 if cos > 0 else -1
+                u = [x / L1 for x in e]
+                w = [P[a][k] - Q[b][k] for k in range(3)]
+                c = sum(x * y for x, y in zip(w, u))
+                h = mp.sqrt(max(sum(x * x for x in w) - c * c, mp.mpf(0)))
+
+                def H(x):
+                    r2 = x * x + h * h
+                    value = -3 * x * x / 4
+                    if r2 > 0:
+                        value += (x * x - h * h) / 4 * mp.log(r2)
+                    if h > 0:
+                        value += h * x * mp.atan(x / h)
+                    return value
+
+                s1, s2 = c, c + L1
+                t1, t2 = (mp.mpf(0), L2) if sigma > 0 else (-L2, mp.mpf(0))
+                total += sigma * (H(s2 - t1) - H(s1 - t1) - H(s2 - t2) + H(s1 - t2))
+        return float(total / (2 * mp.pi))

@@ -31,7 +31,8 @@ import numpy as np
 GRADING = 0.35         # ratio of successive subintervals toward a singular point
 NEAR_NODES = 10        # Gauss points per graded subinterval
 RELATIVE_FLOOR = 1e-14  # grading stops this close to a singular point (relative to the edge)
-TARGET_DIGITS = 14     # plain Gauss rules are sized for this many digits
+TARGET_DIGITS = 12     # plain Gauss rules are sized for this many digits (the terms'
+                       # sum cancels: 12 give ~1e-10 relative in the total)
 
 
 def clip_to_front(polygons: np.ndarray, point: np.ndarray, normal: np.ndarray) -> np.ndarray:

@@ -6,13 +6,9 @@ start a small distance off their patch (``offset``).
 """
 from __future__ import annotations
 
-import weakref
-
 import numpy as np
 
 from ..records import Patches
-
-_CACHE: dict[int, tuple] = {}
 
 
 class Visibility:
@@ -37,13 +33,8 @@ class Visibility:
     @classmethod
     def of(cls, patches: Patches) -> "Visibility":
         """The (cached) intersector for ``patches``: building it costs a BVH."""
-        key = id(patches)
-        hit = _CACHE.get(key)
-        if hit is not None and hit[0]() is patches:
-            return hit[1]
-        vis = cls(patches)
-        _CACHE[key] = (weakref.ref(patches, lambda _: _CACHE.pop(key, None)), vis)
-        return vis
+        from .base import cached_on
+        return cached_on(patches, "visibility", cls)
 
     def first_patch(self, origins: np.ndarray, directions: np.ndarray,
                     through_back_faces: bool = False) -> np.ndarray:

@@ -130,10 +130,10 @@ def test_view_factor_between_surfaces_and_its_errors():
 def test_unknown_methods_and_knobs_list_the_valid_ones():
     with pytest.raises(FormFactorError, match="valid methods: .*analytic"):
         form_factors(unit_cube(1), "radiance")
-    with pytest.raises(FormFactorError, match="its knobs: far_ratio"):
+    with pytest.raises(FormFactorError, match="its knobs: tol"):
         form_factors(unit_cube(1), "analytic", resolution=64)
-    with pytest.raises(FormFactorError, match="far_ratio"):
-        get_method("analytic", far_ratio=2)
+    with pytest.raises(FormFactorError, match="tol"):
+        get_method("analytic", tol=-1)
     with pytest.raises(FormFactorError, match="Patches"):
         get_method("analytic").matrix(np.eye(3))
 
@@ -156,3 +156,24 @@ def test_inside_a_sphere_caps_see_each_other_in_proportion_to_area(tolerance):
     a = patches.areas
     cap_to_cap = (a[north, None] * F[:, south]).sum() / a[north].sum()
     assert cap_to_cap == pytest.approx(a[south].sum() / a.sum(), rel=tolerance / 2)
+
+
+def test_offset_rectangles_match_the_rectilinear_closed_form():
+    # the closed form first reproduces Howell's two catalogue entries
+    lower, upper = facing_rectangles(1, 1, 1)
+    assert cf.rectilinear_polygons(lower, upper) == pytest.approx(cf.parallel_rectangles(1, 1, 1),
+                                                                  rel=1e-14)
+    wall = np.array([[0, 0, 0], [0, 1, 0], [0, 1, 1], [0, 0, 1]], float)
+    assert cf.rectilinear_polygons(lower, wall) == pytest.approx(
+        cf.perpendicular_rectangles(1, 1, 1), rel=1e-14)
+    # then every kind of pair of a cube's patches: shared edges, corners, offsets, far
+    patches = unit_cube(4)
+    rng = np.random.default_rng(3)
+    i = np.concatenate([[0, 0, 3, 5], rng.integers(0, patches.n, 40)])
+    j = np.concatenate([[16, 19, 35, 90], rng.integers(0, patches.n, 40)])
+    keep = (i // 16) != (j // 16)          # patches of one face do not see each other
+    for tol in (1e-12, 1e-9):
+        F = get_method("analytic", tol=tol).matrix(patches).matrix
+        for a, b in zip(i[keep], j[keep]):
+            exact = cf.rectilinear_polygons(patches.polygons([a])[0], patches.polygons([b])[0])
+            assert F[a, b] * patches.areas[a] == pytest.approx(exact, abs=max(tol, 1e-15), rel=1e-9)

@@ -16,6 +16,7 @@ ACCURATE = {
     "analytic": ({}, 1e-12),
     "hemicube": ({"resolution": 128, "sample_order": 3}, 2e-3),
     "hybrid": ({"resolution": 128, "sample_order": 3}, 2e-3),
+    "nishita": ({}, 1e-12),                # nothing blocks: the analytic factors
     "nusselt": ({"points": 64, "rays": 1024}, 2e-2),
     "raycast": ({"samples": 16}, 1e-12),   # nothing blocks inside an empty cube
 }
@@ -154,6 +155,8 @@ def test_back_factors_are_computed_for_transmitting_patches_only():
     ("hemicube", {"resolution": 15}, "even"), ("hemicube", {"sample_order": -1}, "sample_order"),
     ("hybrid", {"switch_ratio": -1}, "switch_ratio"), ("nusselt", {"rays": 0}, "rays"),
     ("raycast", {"samples": 0}, "samples"), ("raycast", {"estimator": "guess"}, "estimator"),
+    ("nishita", {"order": 0}, "order"), ("nishita", {"side": "left"}, "side"),
+    ("analytic", {"tol": 1.0}, "tol"),
 ])
 def test_bad_knobs_are_named(name, knobs, match):
     with pytest.raises(FormFactorError, match=match):

@@ -1,0 +1,105 @@
+"""nishita: exact shadows of convex solids, checked point by point and against brute force."""
+import numpy as np
+import pytest
+
+from prosim import Patches
+from prosim.formfactors import get_method
+from prosim.formfactors.analytic import unoccluded_exchange
+from prosim.formfactors.nishita import _blocked
+from prosim.formfactors.occluders import Occluders
+from prosim.formfactors.polygons import point_to_point, point_to_polygon
+from tests.formfactors.cases import GREY, unit_cube
+
+
+@pytest.fixture(scope="module")
+def boxed():
+    return unit_cube(4, inner=0.5)
+
+
+def test_surfaces_are_sorted_into_a_convex_solid_and_an_enclosure(boxed):
+    occluders = Occluders.of(boxed)
+    assert len(occluders.convex) == 1 and occluders.other == []
+    solid = occluders.convex[0]
+    assert len(solid.faces) == 6 and len(solid.corners) == 8
+    assert sorted(solid.patches) == list(range(96, boxed.n))
+    # an open tube is not a convex solid: one can see through it
+    tube = unit_cube(2)
+    keep = [k for k in range(tube.n) if k // 4 not in (0, 1)]     # drop the -x and +x faces
+    polygons = [tube.polygons([k])[0][::-1] for k in keep]         # facing out
+    occluders = Occluders.of(Patches.from_polygons(polygons, GREY))
+    assert occluders.convex == [] and len(occluders.other) == 1
+
+
+def test_at_every_point_the_wall_loses_what_the_solid_gains(boxed):
+    # seen from one point, the solid's shadows on all the walls add up to what the point sees
+    # of the solid itself: exact, so rows sum to one up to a smooth quadrature
+    solid = Occluders.of(boxed).convex[0]
+    outer = np.arange(96)
+    for i in (0, 5, 21):
+        others = outer[outer != i]
+        shadows = _blocked(boxed, solid, np.full(len(others), i), others, 1) / boxed.areas[i]
+        x = boxed.centroids[[i]]
+        seen = sum(point_to_polygon(x, boxed.normals[[i]], solid.faces[[f]])[0] for f in range(6))
+        assert shadows.sum() == pytest.approx(seen, rel=1e-12)
+
+
+def test_shadows_match_brute_force_rays_against_the_box(boxed):
+    pairs = np.array([[5, 16], [5, 17], [5, 24], [0, 40]])
+    exchange, _ = unoccluded_exchange(boxed, pairs[:, 0], pairs[:, 1])
+    solid = Occluders.of(boxed).convex[0]
+    blocked = _blocked(boxed, solid, pairs[:, 0], pairs[:, 1], 8)
+    g = (np.arange(48) + 0.5) / 48
+    u, v = (a.ravel() for a in np.meshgrid(g, g, indexing="ij"))
+    for (i, j), total, hidden in zip(pairs, exchange, blocked):
+        x, y = (_grid(boxed.polygons([k])[0], u, v) for k in (i, j))
+        a, b = np.repeat(x, len(y), axis=0), np.tile(y, (len(x), 1))
+        kernel = point_to_point(a, boxed.normals[i], b, boxed.normals[j])
+        fraction = (kernel * _through_box(a, b, 0.25, 0.75)).sum() / kernel.sum()
+        assert 0 < hidden / total < 1 or fraction in (0, 1)
+        assert hidden / total == pytest.approx(fraction, abs=5e-3)   # the midpoint grid's error
+
+
+def test_rows_sum_to_one_on_its_own_side_and_the_sides_agree(boxed):
+    rows = get_method("nishita", order=3, side="row").matrix(boxed)
+    assert np.abs(rows.row_sums() - 1).max() < 5e-5
+    lower = get_method("nishita", order=6).matrix(boxed)
+    higher = get_method("nishita", order=6, side="higher").matrix(boxed)
+    assert lower.reciprocity_error() < 1e-14
+    # two quadratures of the same exact shadows: they agree, and more so at a higher order
+    gap6 = np.abs(lower.matrix - higher.matrix).max()
+    gap3 = np.abs(get_method("nishita", order=3).matrix(boxed).matrix
+                  - get_method("nishita", order=3, side="higher").matrix(boxed).matrix).max()
+    assert gap6 < 3e-4 and gap6 < gap3 / 2
+    # hidden pairs exchange nothing; pairs nothing stands between keep the analytic factor
+    analytic = get_method("analytic").matrix(boxed).matrix
+    assert lower.matrix[5, 21] == 0 and analytic[5, 21] > 0
+    assert lower.matrix[0, 16] == analytic[0, 16]
+
+
+def test_surfaces_that_are_not_convex_fall_back_to_rays():
+    # the inner box without its top: not a solid any more
+    patches = unit_cube(2, inner=0.5)
+    top = patches.n - 1
+    polygons = [patches.polygons([k])[0] for k in range(patches.n - 1)]
+    open_box = Patches.from_polygons(polygons, GREY)
+    assert top == open_box.n
+    F = get_method("nishita").matrix(open_box)
+    assert F.cost["fallback pairs"] > 0 and F.cost["rays"] > 0
+    ray = get_method("raycast", samples=16).matrix(open_box)
+    assert np.abs(F.matrix - ray.matrix).max() < 1e-12      # the same estimator
+
+
+def _grid(polygon, u, v):
+    return polygon[0] + u[:, None] * (polygon[1] - polygon[0]) + v[:, None] * (polygon[3] - polygon[0])
+
+
+def _through_box(a, b, lo, hi):
+    """(m,) bool: whether each segment a -> b passes through the box [lo, hi]^3 (slabs)."""
+    d = b - a
+    enter, leave = np.zeros(len(a)), np.ones(len(a))
+    for k in range(3):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1, t2 = (lo - a[:, k]) / d[:, k], (hi - a[:, k]) / d[:, k]
+        enter = np.maximum(enter, np.nan_to_num(np.minimum(t1, t2), nan=-np.inf))
+        leave = np.minimum(leave, np.nan_to_num(np.maximum(t1, t2), nan=np.inf))
+    return enter < leave
