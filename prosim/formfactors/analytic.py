@@ -39,7 +39,7 @@ from typing import ClassVar
 import numpy as np
 
 from .base import FormFactorError, PairwiseMethod
-from .polygons import clip_to_front, point_to_point, polygon_to_polygon
+from .polygons import clip_to_front, polygon_to_polygon
 from .sampling import sample_points
 
 KERNEL_ORDERS = (2, 3)      # Gauss product rules for far pairs (order 4 costs more than the contour)

@@ -86,13 +86,10 @@ def _classify(patches: Patches) -> Occluders:
     for c in range(count):
         members = np.flatnonzero(component == c)
         points = patches.vertices[np.unique(corners[members][corners[members] >= 0])]
-        # heights of the surface's corners over each of its patches' planes
-        heights = np.einsum("pvx,px->pv", points[None, :, :] - patches.centroids[members][:, None, :],
-                            patches.normals[members])
-        if _encloses(patches, members, eps):
-            continue
+        if _heights(patches.vertices, patches, members)[0] >= -eps:
+            continue     # an enclosure: the whole scene is in front of every patch of it
         hull = _hull(points)
-        if heights.max() <= eps and hull is not None and \
+        if _heights(points, patches, members)[1] <= eps and hull is not None and \
                 abs(hull.area - patches.areas[members].sum()) <= 1e-9 * hull.area:
             convex_of[c] = len(convex)
             convex.append(_convex_solid(patches, members, points[hull.vertices], scale))
@@ -102,11 +99,16 @@ def _classify(patches: Patches) -> Occluders:
     return Occluders(component, convex, convex_of, other, other_components)
 
 
-def _encloses(patches, members, eps) -> bool:
-    """Every patch of the surface faces in and the whole scene is in front of all of them."""
-    heights = np.einsum("pvx,px->pv", patches.vertices[None, :, :]
-                        - patches.centroids[members][:, None, :], patches.normals[members])
-    return bool(heights.min() >= -eps)
+def _heights(points, patches, members, block=256):
+    """(lowest, highest) height of the points over the planes of the given patches, in
+    blocks of patches (a large room has too many points and planes for one array)."""
+    low, high = np.inf, -np.inf
+    for start in range(0, len(members), block):
+        sel = members[start:start + block]
+        offsets = np.einsum("px,px->p", patches.normals[sel], patches.centroids[sel])
+        h = points @ patches.normals[sel].T - offsets
+        low, high = min(low, float(h.min())), max(high, float(h.max()))
+    return low, high
 
 
 def _hull(points):

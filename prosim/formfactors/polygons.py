@@ -297,49 +297,10 @@ def point_to_point(x_i, n_i, x_j, n_j):
     """The form-factor kernel between two differential areas, cos_i cos_j / (pi r^2).
 
     The definition itself, for teaching and as an independent check: integrate it over both
-    patches (``kernel_quadrature``) and it converges to ``polygon_to_polygon``.
+    patches (what ``analytic`` does for far pairs) and it converges to ``polygon_to_polygon``.
     """
     d = x_j - x_i
     r2 = np.einsum("...x,...x->...", d, d)
     cos_i = np.einsum("...x,...x->...", d, n_i) / np.sqrt(r2)
     cos_j = -np.einsum("...x,...x->...", d, n_j) / np.sqrt(r2)
     return np.maximum(cos_i, 0) * np.maximum(cos_j, 0) / (math.pi * r2)
-
-
-def kernel_quadrature(poly_i: np.ndarray, poly_j: np.ndarray, order: int = 3) -> np.ndarray:
-    """A_i F_ij by Gauss quadrature of ``point_to_point`` over both polygons.
-
-    Exact in the limit; accurate to about (size / distance)^(2 order) for polygons far apart,
-    where the contour integral's terms cancel to a few digits. No clipping: use it only for
-    polygons wholly in front of each other.
-
-    Parameters
-    ----------
-    poly_i, poly_j : (b, k, 3) float
-    order : int
-        Gauss points per direction on each triangle of each polygon's fan.
-    """
-    xi, ni, wi = _area_rule(poly_i, order)
-    xj, nj, wj = _area_rule(poly_j, order)
-    kernel = point_to_point(xi[:, :, None], ni[:, None, None], xj[:, None, :], nj[:, None, None])
-    return np.einsum("bp,bpq,bq->b", wi, kernel, wj)
-
-
-def _area_rule(polygons, order):
-    """Points (b, p, 3), unit normals (b, 3) and weights (b, p) integrating over polygons
-    (a fan of triangles from the first corner, each by a collapsed Gauss product rule)."""
-    x, w = _gauss(order)
-    u, v = np.meshgrid(x, x, indexing="ij")
-    wu = np.outer(w, w) * u                      # Jacobian of the collapse: 2 area * u
-    u, v, wu = u.ravel(), v.ravel(), wu.ravel()
-    v0 = polygons[:, :1]
-    v1, v2 = polygons[:, 1:-1], polygons[:, 2:]
-    pts = v0[:, :, None] + u[None, None, :, None] * ((1 - v)[None, None, :, None] * (v1 - v0)[:, :, None]
-                                                     + v[None, None, :, None] * (v2 - v0)[:, :, None])
-    cross = np.cross(v1 - v0, v2 - v0)           # (b, k - 2, 3): twice the fan triangles' areas
-    double_area = np.linalg.norm(cross, axis=2)
-    weights = double_area[:, :, None] * wu[None, None, :]
-    normal = cross.sum(axis=1)
-    normal /= np.linalg.norm(normal, axis=1)[:, None]
-    b = len(polygons)
-    return pts.reshape(b, -1, 3), normal, weights.reshape(b, -1)
