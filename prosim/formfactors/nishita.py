@@ -45,6 +45,7 @@ from .analytic import unoccluded_exchange
 from .base import FormFactorError, PairwiseMethod, quick
 from .occluders import Occluders, may_block
 from .polygons import clip_to_front, point_to_polygon
+from .raycast import RayCast
 from .sampling import sample_points
 
 
@@ -71,8 +72,6 @@ class Nishita(PairwiseMethod):
                                   "give an integer >= 1")
 
     def _exchange(self, patches, i, j, back=False):
-        from .raycast import RayCast
-
         unoccluded, seen = unoccluded_exchange(patches, i, j, self.tol, back=back)
         own = self.side == "row" and not back
         values = np.stack([unoccluded, unoccluded]) if own else unoccluded[None].copy()

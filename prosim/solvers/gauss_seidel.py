@@ -6,27 +6,17 @@ about twice as fast as Jacobi per step. Knobs: none.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import ClassVar
 
 from .base import Solver
-from .kernels import device_arrays, gauss_seidel_step, residual
+from .kernels import SweepSolver, gauss_seidel_step
 
 
 @dataclass(frozen=True)
-class GaussSeidel(Solver):
+class GaussSeidel(SweepSolver, Solver):
     name: ClassVar[str] = "gauss_seidel"
     kind: ClassVar[str] = "gathering"
 
-    def init(self, problem):
-        b = problem.emission.copy()
-        return {"radiosity": b, "residual": residual(problem, b), "device": device_arrays(problem)}
-
-    def step(self, problem, state):
-        b, r = gauss_seidel_step(state["device"], state["radiosity"])
-        return {**state, "radiosity": b, "residual": r}
-
-    def steps_needed(self, problem, tol):
-        bound = problem.spectral_bound()
-        return 0.5 * math.log(tol) / math.log(bound) if 0 < bound < 1 else 1.0
+    sweep = staticmethod(gauss_seidel_step)
+    rate: ClassVar[float] = 2.0

@@ -84,3 +84,25 @@ def residual(problem, b):
     if problem.back is not None:
         out = out + problem.transmittance * (problem.back @ b)
     return out
+
+
+
+class SweepSolver:
+    """Mixin for a gathering solver whose step is one compiled kernel. Subclasses set
+    ``sweep`` (a staticmethod ``(device, b) -> (b, residual)``) and ``rate``: error digits
+    gained per step in units of -log10(spectral bound) (1 for Jacobi, 2 for Gauss-Seidel)."""
+
+    rate = 1.0
+
+    def init(self, problem):
+        b = problem.emission.copy()
+        return {"radiosity": b, "residual": residual(problem, b), "device": device_arrays(problem)}
+
+    def step(self, problem, state):
+        b, r = self.sweep(state["device"], state["radiosity"])
+        return {**state, "radiosity": b, "residual": r}
+
+    def steps_needed(self, problem, tol):
+        import math
+        bound = problem.spectral_bound()
+        return math.log(tol) / (self.rate * math.log(bound)) if 0 < bound < 1 else 1.0
