@@ -20,7 +20,8 @@ from ..testing import unit_cube
 # knob settings benchmarked per method (the registry decides which methods exist)
 SETTINGS = {
     "analytic": [{}, {"tol": 1e-9}],
-    "nishita": [{"order": 2}, {"order": 3}, {"order": 3, "side": "row"}],
+    "nishita": [{"order": 2}, {"order": 3}, {"order": 2, "side": "row", "tol": 1e-7},
+                {"order": 3, "side": "row"}],
     "hemicube": [{"resolution": 32}, {"resolution": 64}, {"resolution": 64, "sample_order": 2}],
     "hybrid": [{"resolution": 64}, {"resolution": 64, "sample_order": 2}],
     "nusselt": [{"points": 1, "rays": 1024}, {"points": 4, "rays": 1024}],

@@ -32,17 +32,16 @@ A_i F_ij = A_j F_ji holds to rounding: each pair is computed once.
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
 from .base import FormFactorError, PairwiseMethod
+from .geometry import patch_geometry
 from .polygons import clip_to_front, polygon_to_polygon
-from .sampling import sample_points
 
-KERNEL_ORDERS = (2, 3)      # Gauss product rules for far pairs (order 4 costs more than the contour)
+KERNEL_ORDERS = (2, 3, 4)   # Gauss product rules for far pairs (order 5 costs more than the contour)
 KERNEL_BOUND = 4.0          # relative error <= KERNEL_BOUND (2 ratio)^(-2 m): 2.4 measured
 
 
@@ -63,7 +62,7 @@ class Analytic(PairwiseMethod):
         return values, {"pairs": seen}
 
 
-def unoccluded_exchange(patches, i, j, tol=1e-12, back=False):
+def unoccluded_exchange(patches, i, j, tol=1e-12, back=False, whole=None):
     """A_i F_ij for pairs of distinct patches, ignoring occlusion, and how many pairs see
     each other.
 
@@ -77,26 +76,24 @@ def unoccluded_exchange(patches, i, j, tol=1e-12, back=False):
     back : bool
         From the back of patch i (its normal turned round): what a transmitting patch
         sends through itself.
+    whole : (b,) bool, optional
+        Where the caller already knows that every pair faces and which are wholly in front
+        of each other (the second value of :func:`facing`).
 
     Returns
     -------
     (b,) float, int
     """
-    geo = _geometry(patches)
-    normals, centroids = patches.normals, patches.centroids
-    pi, pj = geo.polygons[i], geo.polygons[j]
-    ni = normals[i]
-    if back:
-        pi, ni = pi[:, ::-1], -ni
-    # signed heights of each polygon's corners over the other's plane
-    hj = np.einsum("bkx,bx->bk", pj - centroids[i][:, None], ni)
-    hi = np.einsum("bkx,bx->bk", pi - centroids[j][:, None], normals[j])
-    sees = (hj.max(axis=1) > geo.eps) & (hi.max(axis=1) > geo.eps)
+    geo = patch_geometry(patches)
+    if whole is None:
+        sees, whole = facing(patches, i, j, back)
+    else:
+        sees = np.ones(len(i), bool)
     out = np.zeros(len(i))
     if not sees.any():
         return out, 0
     idx = np.flatnonzero(sees)
-    whole = (hj[idx].min(axis=1) >= -geo.eps) & (hi[idx].min(axis=1) >= -geo.eps)
+    whole = whole[idx]
     order = np.zeros(len(idx), int)             # 0: contour integral
     if tol > 0:
         order[whole] = _kernel_order(patches, geo, i[idx[whole]], j[idx[whole]], tol)
@@ -106,13 +103,32 @@ def unoccluded_exchange(patches, i, j, tol=1e-12, back=False):
             out[f] = _kernel_exchange(patches, geo, i[f], j[f], m, back)
     near = idx[(order == 0) & whole]
     if len(near):
-        out[near] = polygon_to_polygon(pi[near], pj[near])
+        out[near] = polygon_to_polygon(_front_polygons(geo, i[near], back), geo.polygons[j[near]])
     cut = idx[~whole]  # one straddles the other's plane: keep the parts in front
     if len(cut):
-        a = clip_to_front(pi[cut], centroids[j[cut]], normals[j[cut]])
-        b = clip_to_front(pj[cut], centroids[i[cut]], ni[cut])
+        normal_i = -patches.normals[i[cut]] if back else patches.normals[i[cut]]
+        a = clip_to_front(_front_polygons(geo, i[cut], back), patches.centroids[j[cut]],
+                          patches.normals[j[cut]])
+        b = clip_to_front(geo.polygons[j[cut]], patches.centroids[i[cut]], normal_i)
         out[cut] = polygon_to_polygon(a, b)
     return np.maximum(out, 0.0), int(sees.sum())
+
+
+def _front_polygons(geo, i, back):
+    """(b, 4, 3) patches i counter-clockwise about the side they send from."""
+    return geo.polygons[i][:, ::-1] if back else geo.polygons[i]
+
+
+def facing(patches, i, j, back=False):
+    """Whether some part of each patch of the pair is in front of the other (of the back
+    of i where ``back``): the pairs that exchange anything; and whether each is wholly in
+    front of the other. Both (b,) bool."""
+    geo = patch_geometry(patches)
+    hj = geo.heights(patches, j, i, back)
+    hi = geo.heights(patches, i, j)
+    sees = (hj.max(axis=0) > geo.eps) & (hi.max(axis=0) > geo.eps)
+    whole = (hj.min(axis=0) >= -geo.eps) & (hi.min(axis=0) >= -geo.eps)
+    return sees, whole
 
 
 def _kernel_order(patches, geo, i, j, tol):
@@ -135,43 +151,28 @@ def _kernel_exchange(patches, geo, i, j, order, back):
     """A_i F_ij by the order x order Gauss product rule of the kernel on both patches.
 
     The kernel cos_i cos_j / (pi r^2) at every pair of points is written with dot products,
-    so the only (b, p, q) work is one batched matrix product (far faster than forming the
-    (b, p, q, 3) differences). Points are taken relative to patch i's centroid, so r^2 =
-    |x|^2 + |y|^2 - 2 x.y does not lose digits far from the origin (r >= the pair's gap).
+    so the only (b, p, q) work is r^2 (one batched matrix product of the points extended by
+    their squared lengths) and 1 / r^4: far faster than forming the (b, p, q, 3)
+    differences. With X, Y the points relative to their own patch's centroid and D = c_j -
+    c_i, r = Y - (X - D); the patches being planar (to 1e-9, checked when they are made),
+    r cos_i = (Y + D).n_i depends on the point of j alone and r cos_j = (X - D).n_j on the
+    point of i alone, so the cosines factor out of the (b, p, q) sum. Only pairs wholly in
+    front of each other come here: no cosine is negative.
     """
-    points, weights = geo.rule(order)
-    origin = patches.centroids[i][:, None, :]
-    x, y = points[i] - origin, points[j] - origin
+    points, minus_2t, squares, weights = geo.rule(order)               # (n, p, 3), (n, 3, p), (n, p)
     ni = -patches.normals[i] if back else patches.normals[i]
     nj = patches.normals[j]
-    r2 = (np.einsum("bpx,bpx->bp", x, x)[:, :, None] + np.einsum("bqx,bqx->bq", y, y)[:, None, :]
-          - 2 * np.matmul(x, y.transpose(0, 2, 1)))
-    # r cos_i = (y - x).n_i and r cos_j = (x - y).n_j
-    cos_i = np.einsum("bqx,bx->bq", y, ni)[:, None, :] - np.einsum("bpx,bx->bp", x, ni)[:, :, None]
-    cos_j = np.einsum("bpx,bx->bp", x, nj)[:, :, None] - np.einsum("bqx,bx->bq", y, nj)[:, None, :]
-    kernel = np.maximum(cos_i, 0) * np.maximum(cos_j, 0) / (math.pi * r2 * r2)
-    wi = weights[i] * patches.areas[i][:, None]
-    wj = weights[j] * patches.areas[j][:, None]
-    return np.matmul(wi[:, None, :], np.matmul(kernel, wj[:, :, None]))[:, 0, 0]
-
-
-class _Geometry:
-    """Per-patch data the pairs share: corner arrays, radii, Gauss rules (built once)."""
-
-    def __init__(self, patches):
-        self.patches = weakref.ref(patches)
-        self.polygons = patches.polygons()
-        self.radius = np.linalg.norm(self.polygons - patches.centroids[:, None], axis=2).max(axis=1)
-        self.eps = 1e-12 * float(np.ptp(patches.vertices, axis=0).max())
-        self._rules = {}
-
-    def rule(self, order):
-        if order not in self._rules:
-            patches = self.patches()
-            self._rules[order] = sample_points(patches, np.arange(patches.n), order)
-        return self._rules[order]
-
-
-def _geometry(patches) -> _Geometry:
-    from .base import cached_on
-    return cached_on(patches, "analytic geometry", _Geometry)
+    d = patches.centroids[j] - patches.centroids[i]                    # (b, 3)
+    x, y = points[i], points[j]
+    z = x - d[:, None]                                                 # X - D, (b, p, 3)
+    zz = squares[i] - 2 * np.matmul(x, d[:, :, None])[..., 0] + np.einsum("bx,bx->b", d, d)[:, None]
+    r2 = np.matmul(z, minus_2t[j])                                     # (b, p, q)
+    r2 += zz[:, :, None]
+    r2 += squares[j][:, None, :]
+    r2 *= r2
+    inverse_r4 = np.reciprocal(r2, out=r2)                            # (b, p, q)
+    along_i = np.matmul(y, ni[:, :, None])[..., 0] + (d * ni).sum(axis=1)[:, None]   # (b, q)
+    along_j = np.matmul(x, nj[:, :, None])[..., 0] - (d * nj).sum(axis=1)[:, None]   # (b, p)
+    wi = weights[i] * along_j / math.pi
+    wj = weights[j] * along_i
+    return np.matmul(wi[:, None, :], np.matmul(inverse_r4, wj[:, :, None]))[:, 0, 0]

@@ -129,9 +129,6 @@ class FormFactorMethod:
                                   "make them with prosim.make_patches(scene)")
 
 
-PAIRS_PER_BATCH = 20_000
-
-
 def worker_count() -> int:
     """Threads for pairwise work: the cores this process may use."""
     try:
@@ -151,6 +148,10 @@ class PairwiseMethod(FormFactorMethod):
     patch). A row asks for the same ordered pairs, so it equals the matrix's row exactly.
     """
 
+    # pairs handed to one _exchange call: larger batches share more per-batch work, smaller
+    # ones keep memory down
+    pairs_per_batch: ClassVar[int] = 20_000
+
     def _exchange(self, patches, i, j, back=False):
         raise NotImplementedError
 
@@ -163,10 +164,11 @@ class PairwiseMethod(FormFactorMethod):
         i, j = np.triu_indices(n, k=1)
         exchange = np.zeros((n, n))
         totals: dict = {}
-        starts = range(0, len(i), PAIRS_PER_BATCH)
+        size = self.pairs_per_batch
+        starts = range(0, len(i), size)
 
         def batch(start):
-            bi, bj = i[start:start + PAIRS_PER_BATCH], j[start:start + PAIRS_PER_BATCH]
+            bi, bj = i[start:start + size], j[start:start + size]
             values, counts = self._exchange(patches, bi, bj)
             if values.ndim == 2:
                 exchange[bi, bj], exchange[bj, bi] = values

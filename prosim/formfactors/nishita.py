@@ -3,36 +3,46 @@
 For a pair of patches i, j the unoccluded factor comes from ``analytic``; what a convex solid
 P standing between them hides is subtracted:
 
-    A_i F_ij = A_i F_ij(unoccluded) - A_i sum_x w_x sum_f L_x(f ∩ cone_x(j))
+    A_i F_ij = A_i F_ij(unoccluded) - A_i sum_x w_x L_x(j ∩ cone_x(P))
 
-over Gauss points x of patch i (weights w_x) and the faces f of P that face x, where
-cone_x(j) is the pyramid from x through j and L_x is Lambert's point-to-polygon factor: seen
-from x, the faces of a convex solid that face it cover its shadow exactly once, so the shadow
-of P on j is computed exactly at every x. The only approximation is the outer quadrature
-over patch i, and its error does not pile up in row sums: at each point x what j loses is
-what P's faces gain, so a row sums to 1 up to the quadrature error of x -> L_x(P), a smooth
-function. Where else (P reaches behind j's plane, two solids in one pair's way, a surface
-that is not convex, the back of a transmitting patch) the pair falls back to ``raycast``'s
-visibility estimate; ``cost`` counts those pairs.
+over Gauss points x of patch i (weights w_x), where cone_x(P) is the cone from x through P
+and L_x is Lambert's point-to-polygon factor. The cone is bounded by the planes through x
+and P's silhouette edges (between a face that faces x and one that does not), and L_x is a
+sum over the boundary of j ∩ cone: the parts of j's edges inside the cone and the parts of
+the silhouette inside the pyramid from x through j. So the shadow of P on j is exact at
+every x; the only approximation is the outer quadrature over patch i. Its error does not
+pile up in row sums: at each x what the patches lose is what P's faces gain, so with
+``side="row"`` a row sums to 1 up to the quadrature error of x -> L_x(P), a smooth function.
+
+Pairs P hides wholly (every corner of j inside the cone from every corner of i) are 0;
+pairs it cannot touch (separating axes, :func:`~prosim.formfactors.occluders.may_block`)
+keep the analytic factor. A solid resting on a patch's plane is exact too: where a boundary
+of j lies in a cone plane it is counted once (ties to 1e-12 of the scene's size). Where P
+reaches behind either patch's plane, two solids stand in one pair's way, a surface is not
+a convex solid, or for the back of a transmitting patch, the pair falls back to
+``raycast``'s visibility estimate; ``cost`` counts those pairs.
 
 Which surfaces are convex solids, enclosures or neither: :mod:`prosim.formfactors.occluders`.
 
 Parameters
 ----------
 order : int, default 3 (2 with PROSIM_QUICK=1)
-    order x order Gauss points on patch i for the shadows.
-swap : bool, default False
-    Integrate the shadows over the other patch of each pair (j > i) instead: the same exact
-    shadows with the quadrature's kinks elsewhere, an independent check of the quadrature.
+    order x order Gauss points on the patch the shadows are integrated over.
+side : {"lower", "higher", "row"}, default "lower"
+    Which patch of each pair the shadows are integrated over: the lower-numbered one
+    (exactly reciprocal), the higher one (the same exact shadows with the quadrature's kinks
+    elsewhere: an independent check), or each row's own patch (rows sum to 1 to the
+    quadrature of a smooth function; reciprocity then holds to the quadrature error).
 tol : float, default 1e-12
     ``analytic``'s tolerance for the unoccluded factors.
 fallback_samples : int, default 16
     Ray pairs per patch pair where the shadows cannot be done exactly.
 
 Accuracy (declared): exact (as ``analytic``) for pairs nothing blocks; for pairs a convex
-solid blocks, the error of an order-3 Gauss rule over a function with kinks (where a shadow
-edge crosses a corner of j): ~1e-5 relative, falling as order^-2 or faster. Rows sum to 1
-within 1e-6 in closed scenes whose occluders are convex. Reciprocity is exact.
+solid blocks, the error of the Gauss rule over a function with kinks (where a shadow edge
+crosses a corner of j): ~1e-4 absolute per entry at order 2, ~4e-5 at order 3 on the cube
+around a cube (n = 16). With ``side="row"`` rows sum to 1 within 1e-5 (order 2) in closed
+scenes whose occluders are convex; otherwise reciprocity is exact.
 """
 from __future__ import annotations
 
@@ -41,10 +51,10 @@ from typing import ClassVar
 
 import numpy as np
 
-from .analytic import unoccluded_exchange
+from .analytic import facing, unoccluded_exchange
 from .base import FormFactorError, PairwiseMethod, quick
+from .geometry import patch_geometry
 from .occluders import Occluders, may_block
-from .polygons import clip_to_front, point_to_polygon
 from .raycast import RayCast
 from .sampling import sample_points
 
@@ -61,6 +71,9 @@ class Nishita(PairwiseMethod):
 
     name: ClassVar[str] = "nishita"
     handles_occlusion: ClassVar[bool] = True
+    # the shadowed pairs are a small part of each batch, and the silhouettes are shared by
+    # a batch's pairs: batches of 40 000 take a quarter less time than of 20 000 (case (d))
+    pairs_per_batch: ClassVar[int] = 40_000
 
     def __post_init__(self):
         if not (isinstance(self.order, (int, np.integer)) and 1 <= self.order <= 16):
@@ -72,49 +85,53 @@ class Nishita(PairwiseMethod):
                                   "give an integer >= 1")
 
     def _exchange(self, patches, i, j, back=False):
-        unoccluded, seen = unoccluded_exchange(patches, i, j, self.tol, back=back)
         own = self.side == "row" and not back
-        values = np.stack([unoccluded, unoccluded]) if own else unoccluded[None].copy()
-        live = np.flatnonzero(unoccluded > 0)
+        values = np.zeros((2 if own else 1, len(i)))
+        sees, whole = facing(patches, i, j, back)
+        live = np.flatnonzero(sees)
         li, lj = i[live], j[live]
         occluders = Occluders.of(patches)
-        poly = patches.polygons()
-        pi, pj, ni, nj = poly[li], poly[lj], patches.normals[li], patches.normals[lj]
         # which convex solids and other surfaces may stand in each pair's way
-        candidates = [~(np.isin(li, s.patches) | np.isin(lj, s.patches))
-                      & may_block(s.corners, pi, pj, ni, nj) for s in occluders.convex]
+        component = occluders.component
+        solids = {k: c for c, k in occluders.convex_of_component.items()}
+        candidates = [(component[li] != solids[k]) & (component[lj] != solids[k])
+                      & may_block(s.corners, patches, li, lj) for k, s in enumerate(occluders.convex)]
         others = np.zeros(len(live), bool)
         for corners in occluders.other:
-            others |= may_block(corners, pi, pj, ni, nj)
+            others |= may_block(corners, patches, li, lj)
         convex_count = np.sum(candidates, axis=0) if candidates else np.zeros(len(live), int)
         fallback = others | (convex_count > 1) | (back & (convex_count > 0))
-        eps = 1e-9 * float(np.ptp(patches.vertices, axis=0).max())
-        counts = {"pairs": seen, "hidden pairs": 0, "shadowed pairs": 0}
+        scale = float(np.ptp(patches.vertices, axis=0).max())
+        hidden = np.zeros(len(live), bool)
+        shadowed = []
         for solid, hit in zip(occluders.convex, candidates):
             sel = np.flatnonzero(hit & ~fallback)
             # the solid must lie wholly in front of both planes, so that its shadow on either
             # patch is that of the whole solid
-            heights = np.minimum(_heights(solid.corners, patches, li[sel]),
-                                 _heights(solid.corners, patches, lj[sel]))
-            fallback[sel[heights < -eps]] = True
-            sel = sel[heights >= -eps]
-            hidden = _wholly_hidden(solid, pi[sel], pj[sel])
-            values[:, live[sel[hidden]]] = 0.0
-            sel = sel[~hidden]
-            counts["hidden pairs"] += int(hidden.sum())
-            counts["shadowed pairs"] += len(sel)
-            if not len(sel):
-                continue
-            a, b = li[sel], lj[sel]
+            low = np.minimum(_lowest(solid.corners, patches, li[sel]),
+                             _lowest(solid.corners, patches, lj[sel]))
+            fallback[sel[low < -1e-9 * scale]] = True
+            sel = sel[low >= -1e-9 * scale]
+            wholly = _wholly_hidden(solid, patches, li[sel], lj[sel], 1e-12 * scale)
+            hidden[sel[wholly]] = True
+            shadowed.append((solid, sel[~wholly]))
+        # hidden pairs exchange nothing; the rest start from what they would unoccluded
+        open_ = np.flatnonzero(~hidden & ~fallback)
+        values[:, live[open_]] = unoccluded_exchange(patches, li[open_], lj[open_], self.tol, back,
+                                                     whole=whole[live[open_]])[0]
+        for solid, sel in shadowed:
+            a, b, at = li[sel], lj[sel], live[sel]
             if own:
-                values[0, live[sel]] -= _blocked(patches, solid, a, b, self.order)
-                values[1, live[sel]] -= _blocked(patches, solid, b, a, self.order)
+                values[0, at] -= _blocked(patches, solid, a, b, self.order)
+                values[1, at] -= _blocked(patches, solid, b, a, self.order)
             elif self.side == "higher":
-                values[0, live[sel]] -= _blocked(patches, solid, b, a, self.order)
+                values[0, at] -= _blocked(patches, solid, b, a, self.order)
             else:
-                values[0, live[sel]] -= _blocked(patches, solid, a, b, self.order)
+                values[0, at] -= _blocked(patches, solid, a, b, self.order)
         fall = np.flatnonzero(fallback)
-        counts["fallback pairs"], counts["rays"] = len(fall), 0
+        counts = {"pairs": len(live), "hidden pairs": int(hidden.sum()),
+                  "shadowed pairs": sum(len(sel) for _, sel in shadowed),
+                  "fallback pairs": len(fall), "rays": 0}
         if len(fall):
             raycast = RayCast(samples=self.fallback_samples, seed=0)
             values[:, live[fall]], c = raycast._exchange(patches, li[fall], lj[fall], back=back)
@@ -123,84 +140,197 @@ class Nishita(PairwiseMethod):
         return (values if own else values[0]), counts
 
 
-def _heights(corners, patches, index):
-    """(m,) the lowest of the corners over each patch's plane."""
-    return np.einsum("bcx,bx->bc", corners[None] - patches.centroids[index][:, None],
-                     patches.normals[index]).min(axis=1)
+def _lowest(corners, patches, index):
+    """(m,) the lowest of the corners (c, 3) over each patch's plane."""
+    return (corners @ patches.normals[index].T).min(axis=0) - patch_geometry(patches).offsets[index]
 
 
-def _segments_hit(solid, start, end):
-    """(...) bool: whether each segment passes through the inside of the convex solid
-    (Cyrus-Beck against its face planes). start, end: (..., 3)."""
-    offsets = np.einsum("fx,fx->f", solid.normals, solid.centroids)
-    da = start @ solid.normals.T - offsets                    # > 0: outside that face's plane
-    db = end @ solid.normals.T - offsets
+def _inside(d0, d1):
+    """Where segments lie inside convex regions: the parameter interval [lo, hi] of
+    p(t) = p0 + t (p1 - p0) with every signed distance (d0 at p0, d1 at p1; first axis one
+    per bounding plane, (c, t)) <= 0. Returns lo, hi (t,), hi <= lo where nothing is
+    inside; a plane of zero normal (d0 = d1 = 0) bounds nothing."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(da != db, da / (da - db), 0.0)
-    enter = np.where((da > 0) & (db <= 0), t, 0.0).max(axis=-1)
-    leave = np.where((db > 0) & (da <= 0), t, 1.0).min(axis=-1)
-    missed = ((da > 0) & (db > 0)).any(axis=-1)
-    return ~missed & (enter < leave - 1e-12)
+        t = np.where(d0 != d1, d0 / (d0 - d1), 0.0)
+    lo = np.where((d0 > 0) & (d1 <= 0), t, 0.0).max(axis=0)
+    hi = np.where((d1 > 0) & (d0 <= 0), t, 1.0).min(axis=0)
+    return lo, np.where(((d0 > 0) & (d1 > 0)).any(axis=0), lo, hi)
 
 
-def _wholly_hidden(solid, poly_i, poly_j):
+def _wholly_hidden(solid, patches, i, j, tie):
     """(b,) bool: the solid hides all of j from all of i. For a convex solid it is enough
-    that it hides every corner of j from every corner of i: the points of i hidden from a
-    point form a convex set, and so do those of j."""
-    start = np.repeat(poly_i[:, :, None], poly_j.shape[1], axis=2)
-    end = np.repeat(poly_j[:, None], poly_i.shape[1], axis=1)
-    return _segments_hit(solid, start, end).all(axis=(1, 2))
+    that every corner of j lies in the (closed) cone from every corner of i through the
+    solid, the solid standing between them: the points of j hidden from a point form a
+    convex set, and so do the points of i hidden from a point. (Where corners lie on the
+    cone's boundary, lines of sight only graze the solid on a set of measure zero.)"""
+    if not len(i):
+        return np.zeros(0, bool)
+    corners = patches.corners[i]
+    corners = np.where(corners >= 0, corners, corners[:, 2:3])           # (b, 4)
+    apexes, at = np.unique(corners.ravel(), return_inverse=True)
+    x = patches.vertices[apexes].T
+    planes, _ = _silhouette(solid, x, tie)                             # (3, e, v)
+    # planes . (y - x) <= tie on every used plane; an unused one (zero) always passes
+    offsets = np.where(_dot3(planes, planes) > 0, -tie - _dot3(planes, x[:, None]), -1.0)
+    # as (pair, corner of i x plane, 3) for one batched matrix product with j's corners
+    planes = np.concatenate([planes, offsets[None]]).transpose(2, 1, 0)[at]  # (b * 4, e, 4)
+    planes = planes.reshape(len(i), -1, 4)
+    y = patch_geometry(patches).polygons[j]
+    y = np.concatenate([y, np.ones_like(y[..., :1])], axis=2)          # (b, 4, 4)
+    return np.matmul(planes, y.transpose(0, 2, 1)).max(axis=(1, 2)) <= 0
 
 
 def _blocked(patches, solid, a, b, order):
-    """A_a times what ``solid`` hides of patch b from patch a, (m,), by Gauss points on a."""
-    points, weights = sample_points(patches, a, order)                  # (m, p, 3), (m, p)
-    m, p, _ = points.shape
-    x = points.reshape(-1, 3)
-    normal = np.repeat(patches.normals[a], p, axis=0)
-    # the part of the receiver in front of each point (k + 1 corners)
-    receiver = clip_to_front(np.repeat(patches.polygons(b), p, axis=0), x, normal)
-    total = np.zeros(m * p)
-    # wholly hidden from the point: the shadow is the receiver itself
-    hidden = _segments_hit(solid, x[:, None], receiver).all(axis=1)
-    total[hidden] = point_to_polygon(x[hidden], normal[hidden], receiver[hidden])
-    rest = np.flatnonzero(~hidden)
-    x, normal, receiver = x[rest], normal[rest], receiver[rest]
-    # faces of the solid that face each point, and whose cones may meet the receiver's
-    centre = receiver.mean(axis=1)
-    to_receiver = centre - x
-    dist_r = np.linalg.norm(to_receiver, axis=1)
-    radius_r = np.linalg.norm(receiver - centre[:, None], axis=2).max(axis=1)
-    half_r = _half_angle(radius_r, dist_r)
-    planes = _pyramid(x, receiver)
-    for f in range(len(solid.faces)):
-        to_face = solid.centroids[f] - x
-        dist_f = np.linalg.norm(to_face, axis=1)
-        cos = np.einsum("kx,kx->k", to_face, to_receiver) / np.maximum(dist_f * dist_r, 1e-300)
-        near = np.arccos(np.clip(cos, -1, 1)) < _half_angle(solid.radii[f], dist_f) + half_r
-        sel = np.flatnonzero((to_face @ solid.normals[f] < 0) & near)   # and facing the point
-        if not len(sel):
-            continue
-        polygon = np.broadcast_to(solid.faces[f], (len(sel),) + solid.faces[f].shape)
-        for k in range(planes.shape[1]):
-            polygon = clip_to_front(polygon, x[sel], planes[sel, k])
-        total[rest[sel]] += point_to_polygon(x[sel], normal[sel], polygon)
-    per_patch = (total.reshape(m, p) * weights).sum(axis=1)
+    """A_a times what ``solid`` hides of patch b from patch a, (m,), by Gauss points on a.
+
+    At each point x the shadow is b cut by the cone from x through the solid, and Lambert's
+    formula for it is a sum over its boundary: the parts of b's edges inside the cone and
+    the parts of the cone's edges (the solid's silhouette) inside the pyramid from x through
+    b. Each term depends only on the directions from x, so nothing is projected or clipped
+    as a polygon; only the segments that cross a plane need their ends found. Arrays run
+    (coordinate, corner or edge, ..., point): numpy works fastest along long rows.
+    """
+    tie = 1e-12 * float(np.ptp(patches.vertices, axis=0).max())
+    own, first = np.unique(a, return_inverse=True)
+    points, weights = sample_points(patches, own, order)                 # (u, p, 3), (u, p)
+    p = points.shape[1]
+    planes, ends = _silhouette(solid, points.reshape(-1, 3).T, tie)
+    # one column per (pair, point) where the point sees b's front
+    column = np.arange(len(a) * p)
+    pair = column // p
+    at = first[pair] * p + column % p
+    x = points.reshape(-1, 3)[at].T
+    r = patch_geometry(patches).coordinates[:, :, b[pair]] - x[:, None]  # (3, k, m)
+    sees = _dot3(r[:, 0], patches.normals[b[pair]].T) < -tie
+    r, column, at = r[..., sees], column[sees], at[sees]
+    planes = planes[:, :, at]                                           # (3, e, m)
+    # b's corners against the cone's planes; b wholly outside one of them: no shadow
+    d = _dot3(planes[:, :, None], r[:, None])                            # (e, k, m)
+    near = ~(d > tie).all(axis=1).any(axis=0)
+    d, r, column, at = d[..., near], r[..., near], column[near], at[near]
+    d_next = np.roll(d, -1, axis=1)
+    # an edge of b lying in a cone plane counts where b is on the cone's side of it; the
+    # cone's own edge there does not (strict inequality below): a shared boundary once
+    small = (np.abs(d) <= tie) & (planes[..., near] != 0).any(axis=0)[:, None]   # unused: zero
+    if small.any():
+        lying = np.nonzero(small & np.roll(small, -1, axis=1))
+        away = np.where(d.sum(axis=1)[lying[0], lying[2]] > 0, 1.0, -1.0)
+        d[lying], d_next[lying] = away, away
+    r_next = np.roll(r, -1, axis=1)
+    segments = [_segments_inside(r, r_next, d, d_next, tie)]
+    # the cone's edges against the pyramid from x through b (inside negative: b runs
+    # counter-clockwise seen from its front), where b is not wholly inside the cone
+    cut = np.flatnonzero((d > tie).any(axis=(0, 1)))
+    pyramid = _unit3(_cross3(r[..., cut], r_next[..., cut]))             # (3, k, c)
+    ends = ends[:, :, at[cut]]                                          # (3, 2e, c)
+    e = _dot3(pyramid[:, :, None], ends[:, None])                        # (k, 2e, c)
+    width = ends.shape[1] // 2
+    owner, start, end = _segments_inside(ends[:, :width], ends[:, width:], e[:, :width],
+                                         e[:, width:], -tie)
+    segments.append((cut[owner], start, end))
+    owner = np.concatenate([s[0] for s in segments])
+    normal = patches.normals[a[column[owner] // p]].T
+    terms = _lambert_terms(np.concatenate([s[1] for s in segments], axis=1),
+                           np.concatenate([s[2] for s in segments], axis=1), normal)
+    total = np.zeros(len(a) * p)
+    total[column] = np.bincount(owner, weights=terms, minlength=len(column)) / (-2 * np.pi)
+    per_patch = (total.reshape(len(a), p) * weights[first]).sum(axis=1)
     return per_patch * patches.areas[a]
 
 
-def _half_angle(radius, distance):
-    """Half the angle a ball of this radius subtends at this distance (pi from inside it)."""
-    inside = radius >= distance
-    return np.where(inside, np.pi, np.arcsin(np.clip(radius / np.where(inside, 1.0, distance), 0, 1)))
+def _segments_inside(start, end, d0, d1, level):
+    """The parts of segments inside convex regions, for Lambert's formula.
+
+    Parameters
+    ----------
+    start, end : (3, s, m) float
+        Segment ends, s per region.
+    d0, d1 : (c, s, m) float
+        Signed distances of the ends from each region's c planes.
+    level : float
+        Inside is where every distance is <= level.
+
+    Returns
+    -------
+    owner : (t,) int
+        Which of the m regions each part belongs to.
+    p, q : (3, t) float
+        The parts' ends.
+    """
+    out0, out1 = d0 > level, d1 > level
+    missed = (out0 & out1).any(axis=0)
+    crosses = (out0 != out1).any(axis=0) & ~missed                       # (s, m)
+    whole = np.flatnonzero(~missed & ~crosses)
+    cut = np.flatnonzero(crosses)
+    # (take is several times faster than fancy indexing here)
+    lo, hi = _inside(d0.reshape(len(d0), -1).take(cut, axis=1), d1.reshape(len(d1), -1).take(cut, axis=1))
+    keep = hi > lo
+    cut, lo, hi = cut[keep], lo[keep], hi[keep]
+    start, end = start.reshape(3, -1), end.reshape(3, -1)
+    s0, s1 = start.take(cut, axis=1), end.take(cut, axis=1)
+    m = d0.shape[2]
+    return (np.concatenate([whole % m, cut % m]),
+            np.concatenate([start.take(whole, axis=1), s0 + lo * (s1 - s0)], axis=1),
+            np.concatenate([end.take(whole, axis=1), s0 + hi * (s1 - s0)], axis=1))
 
 
-def _pyramid(x, polygons):
-    """(b, k, 3) normals of the planes through each point and the edges of its polygon,
-    oriented towards the polygon's inside (the pyramid from the point through it). A
-    repeated corner gives a zero normal: that plane keeps everything."""
-    r = polygons - x[:, None]
-    planes = np.cross(r, np.roll(r, -1, axis=1))
-    inside = polygons.mean(axis=1) - x
-    sign = np.sign(np.einsum("bkx,bx->bk", planes, inside))
-    return planes * np.where(sign == 0, 1.0, sign)[..., None]
+def _silhouette(solid, x, tie):
+    """The cone from each point through the solid, bounded by the planes through the point
+    and the silhouette edges (those between a face that faces the point and one that
+    does not).
+
+    Parameters
+    ----------
+    x : (3, q) float
+    tie : float
+        Distance below which a point counts as lying in a face's plane.
+
+    Returns
+    -------
+    planes : (3, e, q) float
+        Unit normals through each point, the solid on their negative side (zero: unused).
+    ends : (3, 2 e, q) float
+        The silhouette edges relative to the point, their starts then their ends, ordered
+        counter-clockwise seen from it (as the shadow is traced); zero where unused.
+    """
+    offsets = np.einsum("fx,fx->f", solid.normals, solid.centroids)
+    front = solid.normals @ x - offsets[:, None] > tie                   # (f, q)
+    rim = front[solid.edge_faces[:, 0]] != front[solid.edge_faces[:, 1]]  # (edges, q)
+    width = max(1, int(rim.sum(axis=0).max(initial=0)))
+    pick = np.argsort(~rim, axis=0, kind="stable")[:width]               # silhouette first
+    used = np.take_along_axis(rim, pick, axis=0)                         # (e, q)
+    start = solid.edges[:, 0].T[:, pick] - x[:, None]                    # (3, e, q)
+    end = solid.edges[:, 1].T[:, pick] - x[:, None]
+    normal = _cross3(start, end)
+    turn = _dot3(normal, (solid.centre[:, None] - x)[:, None]) > 0
+    start, end = np.where(turn, end, start), np.where(turn, start, end)
+    planes = np.where(used, _unit3(np.where(turn, -normal, normal)), 0.0)
+    return planes, np.concatenate([np.where(used, start, 0.0), np.where(used, end, 0.0)], axis=1)
+
+
+def _lambert_terms(p, q, normal):
+    """(s,) Lambert's contour terms of segments p -> q (relative to the point, (3, s)) for
+    differential areas of these normals (3, s): the angle each subtends times the normal's
+    part along the normal of its plane."""
+    cross = _cross3(p, q)
+    norm = np.sqrt(_dot3(cross, cross))
+    angle = np.arctan2(norm, _dot3(p, q))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(norm > 0, angle * _dot3(cross, normal) / norm, 0.0)
+
+
+def _dot3(a, b):
+    """Dot products over the first axis (3, ...), broadcasting."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _cross3(a, b):
+    """Cross products over the first axis (3, ...)."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _unit3(v):
+    """Vectors (3, ...) scaled to length 1; zero where they are zero."""
+    length = np.sqrt(_dot3(v, v))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(length > 1e-300, v / length, 0.0)

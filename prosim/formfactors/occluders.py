@@ -26,19 +26,24 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, QhullError
 
 from ..records import Patches
+from .geometry import patch_geometry
 
 
 @dataclass(frozen=True)
 class ConvexSolid:
     """One convex solid: its planar faces, (f, k, 3) counter-clockwise from outside (padded by
     repeating the last corner), their outward normals (f, 3), centroids (f, 3) and radii
-    (f,); its hull corners (c, 3); and the patches it is made of."""
+    (f,); its edges (e, 2, 3) and the two faces each joins (e, 2); its hull corners (c, 3)
+    and a point inside it (3,); and the patches it is made of."""
 
     faces: np.ndarray
     normals: np.ndarray
     centroids: np.ndarray
     radii: np.ndarray
+    edges: np.ndarray
+    edge_faces: np.ndarray
     corners: np.ndarray
+    centre: np.ndarray
     patches: np.ndarray
 
 
@@ -89,10 +94,13 @@ def _classify(patches: Patches) -> Occluders:
         if _heights(patches.vertices, patches, members)[0] >= -eps:
             continue     # an enclosure: the whole scene is in front of every patch of it
         hull = _hull(points)
+        solid = None
         if _heights(points, patches, members)[1] <= eps and hull is not None and \
                 abs(hull.area - patches.areas[members].sum()) <= 1e-9 * hull.area:
+            solid = _convex_solid(patches, members, points[hull.vertices], scale)
+        if solid is not None:
             convex_of[c] = len(convex)
-            convex.append(_convex_solid(patches, members, points[hull.vertices], scale))
+            convex.append(solid)
         else:
             other.append(points if hull is None else points[hull.vertices])
             other_components.append(c)
@@ -118,8 +126,9 @@ def _hull(points):
         return None
 
 
-def _convex_solid(patches, members, hull_corners, scale) -> ConvexSolid:
-    """Group a convex solid's patches into its planar faces, each as one convex polygon."""
+def _convex_solid(patches, members, hull_corners, scale) -> ConvexSolid | None:
+    """Group a convex solid's patches into its planar faces, each as one convex polygon
+    (None if the faces do not close up edge to edge)."""
     normals = patches.normals[members]
     offsets = np.einsum("px,px->p", normals, patches.centroids[members]) / scale
     key = np.round(np.concatenate([normals, offsets[:, None]], axis=1) * 1e6).astype(np.int64)
@@ -135,7 +144,25 @@ def _convex_solid(patches, members, hull_corners, scale) -> ConvexSolid:
     faces = np.stack([np.concatenate([p, np.repeat(p[-1:], k - len(p), axis=0)]) for p in polygons])
     centroids = np.stack([p.mean(axis=0) for p in polygons])
     radii = np.array([np.linalg.norm(p - c, axis=1).max() for p, c in zip(polygons, centroids)])
-    return ConvexSolid(faces, np.array(face_normals), centroids, radii, hull_corners, members)
+    edges = _edges(polygons, scale)
+    if edges is None:
+        return None
+    return ConvexSolid(faces, np.array(face_normals), centroids, radii, *edges,
+                       hull_corners, hull_corners.mean(axis=0), members)
+
+
+def _edges(polygons, scale):
+    """The edges of a closed solid's faces, each once, (e, 2, 3), with the two faces that
+    meet there (e, 2); None if some edge does not join exactly two faces."""
+    sides = {}
+    for f, polygon in enumerate(polygons):
+        for start, end in zip(polygon, np.roll(polygon, -1, axis=0)):
+            key = tuple(sorted(tuple(np.round(p / scale * 1e9).astype(np.int64)) for p in (start, end)))
+            sides.setdefault(key, []).append((f, start, end))
+    if any(len(s) != 2 for s in sides.values()):
+        return None
+    edges = np.array([[s[0][1], s[0][2]] for s in sides.values()])
+    return edges, np.array([[s[0][0], s[1][0]] for s in sides.values()])
 
 
 def _face_polygon(points, normal):
@@ -149,31 +176,47 @@ def _face_polygon(points, normal):
     return points[hull.vertices]  # qhull gives 2-D hulls counter-clockwise
 
 
-def may_block(corners: np.ndarray, poly_i: np.ndarray, poly_j: np.ndarray,
-              normal_i: np.ndarray, normal_j: np.ndarray) -> np.ndarray:
+def may_block(corners: np.ndarray, patches: Patches, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     """(b,) bool: whether a convex body with these hull corners may meet the convex hull of
-    each pair of patches (False only where a separating axis proves it does not).
+    each pair of patches i, j (False only where a separating axis proves it does not).
+
+    The cheap tests go first, each on the pairs the one before left: the body's bounding
+    ball against the capsule round the segment between the patches' centroids (which holds
+    their hull), the bounding boxes, then the patches' normals and the pair's direction
+    crossed with the coordinate axes.
 
     Parameters
     ----------
     corners : (c, 3) float
-    poly_i, poly_j : (b, 4, 3) float
-    normal_i, normal_j : (b, 3) float
+    i, j : (b,) int
     """
-    pair = np.concatenate([poly_i, poly_j], axis=1)                    # (b, 8, 3)
-    direction = poly_j.mean(axis=1) - poly_i.mean(axis=1)
-    axes = [normal_i, normal_j]
+    geo = patch_geometry(patches)
+    centre = corners.mean(axis=0)
+    radius = np.linalg.norm(corners - centre, axis=1).max()
+    mid_i, mid_j = patches.centroids[i], patches.centroids[j]
+    direction = mid_j - mid_i
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.einsum("bx,bx->b", centre - mid_i, direction) / np.einsum("bx,bx->b", direction, direction)
+    t = np.clip(np.nan_to_num(t), 0.0, 1.0)
+    gap = np.linalg.norm(mid_i + t[:, None] * direction - centre, axis=1)
+    out = gap <= radius + np.maximum(geo.radius[i], geo.radius[j])
+    live = np.flatnonzero(out)
+    i, j, direction = i[live], j[live], direction[live]
+    apart = ((np.minimum(geo.low[i], geo.low[j]) >= corners.max(axis=0)) |
+             (np.maximum(geo.high[i], geo.high[j]) <= corners.min(axis=0))).any(axis=1)
+    out[live[apart]] = False
+    live, i, j, direction = live[~apart], i[~apart], j[~apart], direction[~apart]
+    pair = np.concatenate([geo.coordinates[:, :, i], geo.coordinates[:, :, j]], axis=1)  # (3, 8, l)
+    axes = [patches.normals[i], patches.normals[j]]
     for k in range(3):
         unit = np.zeros(3)
         unit[k] = 1
-        axes.append(np.broadcast_to(unit, normal_i.shape))
         axes.append(np.cross(direction, unit))
-    out = np.ones(len(poly_i), bool)
     for axis in axes:
-        on_pair = np.einsum("bvx,bx->bv", pair, axis)
-        on_body = axis @ corners.T                                     # (b, c)
-        apart = (on_body.min(axis=1) >= on_pair.max(axis=1)) | \
-            (on_body.max(axis=1) <= on_pair.min(axis=1))
+        on_pair = pair[0] * axis[:, 0] + pair[1] * axis[:, 1] + pair[2] * axis[:, 2]
+        on_body = corners @ axis.T                                      # (c, l)
+        apart = (on_body.min(axis=0) >= on_pair.max(axis=0)) | \
+            (on_body.max(axis=0) <= on_pair.min(axis=0))
         # an axis of zero length (the direction along a coordinate axis) proves nothing
-        out &= ~(apart & (np.einsum("bx,bx->b", axis, axis) > 1e-24))
+        out[live[apart & ((axis * axis).sum(axis=1) > 1e-24)]] = False
     return out

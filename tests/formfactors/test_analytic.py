@@ -177,3 +177,26 @@ def test_offset_rectangles_match_the_rectilinear_closed_form():
         for a, b in zip(i[keep], j[keep]):
             exact = cf.rectilinear_polygons(patches.polygons([a])[0], patches.polygons([b])[0])
             assert F[a, b] * patches.areas[a] == pytest.approx(exact, abs=max(tol, 1e-15), rel=1e-9)
+
+
+def test_kernel_rules_keep_within_their_declared_error_bound():
+    # every order analytic may use for far pairs, on every far pair of a cube, against the
+    # contour integral: relative error <= KERNEL_BOUND (2 ratio)^(-2 m)
+    from prosim.formfactors import analytic
+    from prosim.formfactors.geometry import patch_geometry
+    from prosim.formfactors.polygons import polygon_to_polygon
+
+    patches = unit_cube(8)
+    geo = patch_geometry(patches)
+    i, j = np.triu_indices(patches.n, 1)
+    keep = (i // 64) != (j // 64)
+    i, j = i[keep], j[keep]
+    ratio = np.linalg.norm(patches.centroids[i] - patches.centroids[j], axis=1) / \
+        (2 * np.maximum(geo.radius[i], geo.radius[j]))
+    i, j, ratio = i[ratio > 2], j[ratio > 2], ratio[ratio > 2]
+    exact = polygon_to_polygon(geo.polygons[i], geo.polygons[j])
+    for m in analytic.KERNEL_ORDERS:
+        rule = analytic._kernel_exchange(patches, geo, i, j, m, False)
+        scaled = np.abs(rule / exact - 1) * (2 * ratio) ** (2 * m)
+        assert scaled.max() <= analytic.KERNEL_BOUND
+        assert scaled.max() > analytic.KERNEL_BOUND / 100   # the bound is not vacuous either

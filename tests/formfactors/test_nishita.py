@@ -8,6 +8,7 @@ from prosim.formfactors.analytic import unoccluded_exchange
 from prosim.formfactors.nishita import _blocked
 from prosim.formfactors.occluders import Occluders
 from prosim.formfactors.polygons import point_to_point, point_to_polygon
+from prosim.testing import box_faces
 from tests.formfactors.cases import GREY, unit_cube
 
 
@@ -59,6 +60,41 @@ def test_shadows_match_brute_force_rays_against_the_box(boxed):
         assert hidden / total == pytest.approx(fraction, abs=5e-3)   # the midpoint grid's error
 
 
+@pytest.fixture(scope="module")
+def resting():
+    """A 4 x 4 room with a box standing on its floor (touching it, no shared corners)."""
+    lo, hi = np.array([0.3, 0.3, 0.0]), np.array([0.65, 0.65, 0.5])
+    polygons = box_faces(np.zeros(3), np.ones(3), 4, inward=True) + box_faces(lo, hi, 2, inward=False)
+    return Patches.from_polygons(polygons, GREY), lo, hi
+
+
+def test_a_box_standing_on_the_floor_is_a_solid_and_its_contact_is_exact(resting):
+    patches, lo, hi = resting
+    solid = Occluders.of(patches).convex[0]
+    # from a point of the floor, in the plane of the box's bottom: every silhouette plane
+    # there is the floor itself and the walls' lowest edges lie in it
+    i, room = 65, np.arange(96)                                    # floor patch centred (0.125, 0.375)
+    others = room[room != i]
+    shadows = _blocked(patches, solid, np.full(len(others), i), others, 1) / patches.areas[i]
+    x = patches.centroids[[i]]
+    seen = sum(point_to_polygon(x, patches.normals[[i]], solid.faces[[f]])[0]
+               for f in range(len(solid.faces)))
+    assert shadows.sum() == pytest.approx(seen, rel=1e-12)
+    # a floor patch beside the box and one partly under it, against brute force
+    F = get_method("nishita", order=8).matrix(patches)
+    assert F.cost["fallback pairs"] == 0
+    analytic = get_method("analytic").matrix(patches).matrix
+    g = (np.arange(40) + 0.5) / 40
+    u, v = (a.ravel() for a in np.meshgrid(g, g, indexing="ij"))
+    for i, j in [(65, 16), (65, 41), (65, 52), (69, 0), (69, 19)]:
+        x, y = (_grid(patches.polygons([k])[0], u, v) for k in (i, j))
+        a, b = np.repeat(x, len(y), axis=0), np.tile(y, (len(x), 1))
+        kernel = point_to_point(a, patches.normals[i], b, patches.normals[j])
+        fraction = (kernel * _through_box(a, b, lo, hi)).sum() / kernel.sum()
+        assert 0.02 < fraction < 0.98                              # partly hidden
+        assert 1 - F.matrix[i, j] / analytic[i, j] == pytest.approx(fraction, abs=5e-3)
+
+
 def test_rows_sum_to_one_on_its_own_side_and_the_sides_agree(boxed):
     rows = get_method("nishita", order=3, side="row").matrix(boxed)
     assert np.abs(rows.row_sums() - 1).max() < 5e-5
@@ -94,12 +130,14 @@ def _grid(polygon, u, v):
 
 
 def _through_box(a, b, lo, hi):
-    """(m,) bool: whether each segment a -> b passes through the box [lo, hi]^3 (slabs)."""
+    """(m,) bool: whether each segment a -> b passes through the box [lo, hi] (slabs; lo,
+    hi scalars for a cube or (3,) corners)."""
+    lo, hi = np.broadcast_to(lo, 3), np.broadcast_to(hi, 3)
     d = b - a
     enter, leave = np.zeros(len(a)), np.ones(len(a))
     for k in range(3):
         with np.errstate(divide="ignore", invalid="ignore"):
-            t1, t2 = (lo - a[:, k]) / d[:, k], (hi - a[:, k]) / d[:, k]
+            t1, t2 = (lo[k] - a[:, k]) / d[:, k], (hi[k] - a[:, k]) / d[:, k]
         enter = np.maximum(enter, np.nan_to_num(np.minimum(t1, t2), nan=-np.inf))
         leave = np.minimum(leave, np.nan_to_num(np.maximum(t1, t2), nan=np.inf))
     return enter < leave
