@@ -79,7 +79,7 @@ def _blocked_reference(n, order=8):
     from ..formfactors import get_method
 
     patches = unit_cube(n, inner=0.5)
-    lower = get_method("nishita", order=order).matrix(patches).matrix
+    lower = get_method("nishita", order=order, side="lower").matrix(patches).matrix
     higher = get_method("nishita", order=order, side="higher").matrix(patches).matrix
     return 0.5 * (lower + higher), float(np.abs(lower - higher).max())
 

@@ -26,7 +26,7 @@ class FormFactorError(ProsimError):
 
 
 _CACHE: dict[tuple[int, str], tuple] = {}
-_CACHE_LOCK = threading.Lock()
+_CACHE_LOCK = threading.RLock()   # builds may ask for other cached data
 
 
 def cached_on(patches: Patches, key: str, build):

@@ -28,11 +28,15 @@ Parameters
 ----------
 order : int, default 3 (2 with PROSIM_QUICK=1)
     order x order Gauss points on the patch the shadows are integrated over.
-side : {"lower", "higher", "row"}, default "lower"
-    Which patch of each pair the shadows are integrated over: the lower-numbered one
-    (exactly reciprocal), the higher one (the same exact shadows with the quadrature's kinks
-    elsewhere: an independent check), or each row's own patch (rows sum to 1 to the
-    quadrature of a smooth function; reciprocity then holds to the quadrature error).
+side : {"auto", "row", "lower", "higher"}, default "auto"
+    Which patch of each pair the shadows are integrated over. "auto": the one farther from
+    the solid for its size, where the shadow moves smoothly with the point (exactly
+    reciprocal). "row": each row's own patch, so rows sum to 1 to the quadrature of a
+    smooth function (reciprocity then holds to the quadrature error), except that a patch
+    touching the solid (closer than ``NEAR`` of its size, a floor beside a box, a ceiling
+    beside a lamp) takes the far patch's value. "lower", "higher": by index (exactly
+    reciprocal; the same exact shadows with the quadrature's kinks in other places, so the
+    two agreeing checks the quadrature).
 tol : float, default 1e-12
     ``analytic``'s tolerance for the unoccluded factors.
 fallback_samples : int, default 16
@@ -42,7 +46,8 @@ Accuracy (declared): exact (as ``analytic``) for pairs nothing blocks; for pairs
 solid blocks, the error of the Gauss rule over a function with kinks (where a shadow edge
 crosses a corner of j): ~1e-4 absolute per entry at order 2, ~4e-5 at order 3 on the cube
 around a cube (n = 16). With ``side="row"`` rows sum to 1 within 1e-5 (order 2) in closed
-scenes whose occluders are convex; otherwise reciprocity is exact.
+scenes whose occluders are convex (1e-3 beside a thin solid set into a wall); otherwise
+reciprocity is exact.
 """
 from __future__ import annotations
 
@@ -59,13 +64,14 @@ from .raycast import RayCast
 from .sampling import sample_points
 
 
-SIDES = ("row", "lower", "higher")
+SIDES = ("auto", "row", "lower", "higher")
+NEAR = 0.1   # patches this close to a solid (in their sizes) integrate its shadows badly: see _exchange
 
 
 @dataclass(frozen=True)
 class Nishita(PairwiseMethod):
     order: int = field(default_factory=lambda: 2 if quick() else 3)
-    side: str = "lower"
+    side: str = "auto"
     tol: float = 1e-12
     fallback_samples: int = 16
 
@@ -92,10 +98,9 @@ class Nishita(PairwiseMethod):
         li, lj = i[live], j[live]
         occluders = Occluders.of(patches)
         # which convex solids and other surfaces may stand in each pair's way
-        component = occluders.component
-        solids = {k: c for c, k in occluders.convex_of_component.items()}
-        candidates = [(component[li] != solids[k]) & (component[lj] != solids[k])
-                      & may_block(s.corners, patches, li, lj) for k, s in enumerate(occluders.convex)]
+        solid_of = occluders.solid_of
+        candidates = [(solid_of[li] != k) & (solid_of[lj] != k) & may_block(s.corners, patches, li, lj)
+                      for k, s in enumerate(occluders.convex)]
         others = np.zeros(len(live), bool)
         for corners in occluders.other:
             others |= may_block(corners, patches, li, lj)
@@ -121,13 +126,24 @@ class Nishita(PairwiseMethod):
                                                      whole=whole[live[open_]])[0]
         for solid, sel in shadowed:
             a, b, at = li[sel], lj[sel], live[sel]
-            if own:
-                values[0, at] -= _blocked(patches, solid, a, b, self.order)
-                values[1, at] -= _blocked(patches, solid, b, a, self.order)
-            elif self.side == "higher":
-                values[0, at] -= _blocked(patches, solid, b, a, self.order)
+            if self.side in ("lower", "higher"):
+                first = np.full(len(sel), self.side == "lower")
             else:
-                values[0, at] -= _blocked(patches, solid, a, b, self.order)
+                # over the patch farther from the solid for its size, where the shadow moves
+                # smoothly with the point; "row" keeps each row's own patch unless that one
+                # is near the solid
+                ca, cb = _clearance(patches, solid, a), _clearance(patches, solid, b)
+                first = ca >= cb
+            lower = np.flatnonzero(first | own)
+            higher = np.flatnonzero(~first | own)
+            over_a, over_b = np.zeros(len(sel)), np.zeros(len(sel))
+            over_a[lower] = _blocked(patches, solid, a[lower], b[lower], self.order)
+            over_b[higher] = _blocked(patches, solid, b[higher], a[higher], self.order)
+            if own:
+                values[0, at] -= np.where((ca < NEAR) & (cb > ca), over_b, over_a)
+                values[1, at] -= np.where((cb < NEAR) & (ca > cb), over_a, over_b)
+            else:
+                values[0, at] -= np.where(first, over_a, over_b)
         fall = np.flatnonzero(fallback)
         counts = {"pairs": len(live), "hidden pairs": int(hidden.sum()),
                   "shadowed pairs": sum(len(sel) for _, sel in shadowed),
@@ -138,6 +154,15 @@ class Nishita(PairwiseMethod):
             counts["rays"] = c["rays"]
         values = np.maximum(values, 0.0)
         return (values if own else values[0]), counts
+
+
+def _clearance(patches, solid, index):
+    """(m,) how far each patch is from the solid, in patch sizes (a lower bound: the largest
+    height of its centroid over the solid's face planes, less its radius; 0 touching)."""
+    geo = patch_geometry(patches)
+    offsets = np.einsum("fx,fx->f", solid.normals, solid.centroids)
+    height = (patches.centroids[index] @ solid.normals.T - offsets).max(axis=1)
+    return np.maximum(height - geo.radius[index], 0.0) / (2 * geo.radius[index])
 
 
 def _lowest(corners, patches, index):
@@ -224,6 +249,8 @@ def _blocked(patches, solid, a, b, order):
     pyramid = _unit3(_cross3(r[..., cut], r_next[..., cut]))             # (3, k, c)
     ends = ends[:, :, at[cut]]                                          # (3, 2e, c)
     e = _dot3(pyramid[:, :, None], ends[:, None])                        # (k, 2e, c)
+    # a triangle's repeated corner gives a zero plane, which bounds nothing
+    e = np.where((pyramid != 0).any(axis=0)[:, None], e, -1.0)
     width = ends.shape[1] // 2
     owner, start, end = _segments_inside(ends[:, :width], ends[:, width:], e[:, :width],
                                          e[:, width:], -tie)

@@ -1,20 +1,23 @@
-"""What can stand between two patches: the scene's connected surfaces, sorted by shape.
+"""What can stand between two patches: the scene's surfaces, sorted by shape.
 
-The patches fall into connected surfaces (patches sharing corners). Each is one of:
-
-* a **convex solid**: closed, every patch on the boundary of the convex hull and facing out
-  (a box, a faceted sphere or cylinder). Its shadow from a point is exactly the union of its
-  faces that face the point, and those never overlap: :mod:`prosim.formfactors.nishita`
+* **Enclosure patches** have the whole scene in front of their plane (the walls, floor and
+  ceiling of a box room, open or closed; either of two facing plates). A segment between
+  two points of the scene never crosses such a plane, so they never block anything.
+* The other patches fall into connected surfaces (patches sharing corners). A **convex
+  solid** is one whose patches all lie on its convex hull, facing out, where every part of
+  the hull they do not cover lies in a plane with the whole scene on the hull's side: a
+  closed box or faceted ball; a box standing on the floor or a lamp set into the ceiling,
+  open where it meets the room. No segment between points of the scene can pass through the
+  open part, so the solid blocks exactly as its hull does. Seen from a point, a convex
+  solid's shadow is a cone through its silhouette: :mod:`prosim.formfactors.nishita`
   integrates it in closed form.
-* a **convex enclosure**: every patch faces in and the whole scene lies in front of every
-  one of them (a box room, open or closed). Nothing inside it is ever hidden by it.
-* **other**: anything else (a table made of a top and legs, an L-shaped room); callers fall
-  back to shadow rays where one of these may block.
+* **Other** surfaces (a table made of a top and legs, two boxes stacked, a thin
+  transparent sheet) are kept as their hull corners; callers fall back to shadow rays where
+  one of these may block.
 
 A pair of patches is tested against a surface's convex hull with a few separating axes
-(its normals, the coordinate axes, the pair's direction crossed with them): conservative
-(a surface may pass and still not block), cheap, and it removes nearly every pair that
-nothing can block.
+(:func:`may_block`): conservative (a surface may pass and still not block), cheap, and it
+removes nearly every pair that nothing can block.
 """
 from __future__ import annotations
 
@@ -53,21 +56,16 @@ class Occluders:
 
     Attributes
     ----------
-    component : (n,) int
-        The connected surface each patch belongs to.
+    solid_of : (n,) int
+        The index into ``convex`` of the solid each patch belongs to, -1 for none.
     convex : list of ConvexSolid
-    convex_of_component : dict
-        Component index -> index into ``convex``.
     other : list of (c, 3) float
-        Hull corners of every surface that is neither a convex solid nor an enclosure.
-    other_components : list of int
+        Hull corners of every surface that is neither a convex solid nor enclosure patches.
     """
 
-    component: np.ndarray
+    solid_of: np.ndarray
     convex: list
-    convex_of_component: dict
     other: list
-    other_components: list
 
     @classmethod
     def of(cls, patches: Patches) -> "Occluders":
@@ -78,33 +76,36 @@ class Occluders:
 
 def _classify(patches: Patches) -> Occluders:
     n = patches.n
-    corners = patches.corners
-    rows = np.repeat(np.arange(n), 4)
+    scale = float(np.ptp(patches.vertices, axis=0).max())
+    eps = 1e-9 * scale
+    # the scene's extreme points decide which planes have all of it on one side
+    scene = patches.vertices[_hull(patches.vertices).vertices] if _hull(patches.vertices) is not None \
+        else patches.vertices
+    geo = patch_geometry(patches)
+    lowest = (scene @ patches.normals.T - geo.offsets).min(axis=0)        # (n,)
+    blocking = np.flatnonzero(lowest < -eps)
+    corners = patches.corners[blocking]
+    rows = np.repeat(np.arange(len(blocking)), 4)
     cols = corners.ravel()
     live = cols >= 0
     incidence = coo_matrix((np.ones(live.sum()), (rows[live], cols[live])),
-                           shape=(n, len(patches.vertices))).tocsr()
+                           shape=(len(blocking), len(patches.vertices))).tocsr()
     count, component = connected_components(incidence @ incidence.T, directed=False)
-    scale = float(np.ptp(patches.vertices, axis=0).max())
-    eps = 1e-9 * scale
-    convex, convex_of, other, other_components = [], {}, [], []
+    solid_of = np.full(n, -1)
+    convex, other = [], []
     for c in range(count):
-        members = np.flatnonzero(component == c)
-        points = patches.vertices[np.unique(corners[members][corners[members] >= 0])]
-        if _heights(patches.vertices, patches, members)[0] >= -eps:
-            continue     # an enclosure: the whole scene is in front of every patch of it
+        members = blocking[component == c]
+        points = patches.vertices[np.unique(patches.corners[members][patches.corners[members] >= 0])]
         hull = _hull(points)
         solid = None
-        if _heights(points, patches, members)[1] <= eps and hull is not None and \
-                abs(hull.area - patches.areas[members].sum()) <= 1e-9 * hull.area:
-            solid = _convex_solid(patches, members, points[hull.vertices], scale)
+        if hull is not None and _heights(points, patches, members)[1] <= eps:
+            solid = _convex_solid(patches, members, points, hull, scene, scale)
         if solid is not None:
-            convex_of[c] = len(convex)
+            solid_of[members] = len(convex)
             convex.append(solid)
         else:
             other.append(points if hull is None else points[hull.vertices])
-            other_components.append(c)
-    return Occluders(component, convex, convex_of, other, other_components)
+    return Occluders(solid_of, convex, other)
 
 
 def _heights(points, patches, members, block=256):
@@ -126,20 +127,27 @@ def _hull(points):
         return None
 
 
-def _convex_solid(patches, members, hull_corners, scale) -> ConvexSolid | None:
-    """Group a convex solid's patches into its planar faces, each as one convex polygon
-    (None if the faces do not close up edge to edge)."""
-    normals = patches.normals[members]
-    offsets = np.einsum("px,px->p", normals, patches.centroids[members]) / scale
-    key = np.round(np.concatenate([normals, offsets[:, None]], axis=1) * 1e6).astype(np.int64)
+def _convex_solid(patches, members, points, hull, scene, scale) -> ConvexSolid | None:
+    """The convex solid spanned by a surface whose patches lie on its hull, facing out:
+    the hull's planar faces, each one convex polygon. None where the patches leave part of
+    a face uncovered whose plane does not have the whole scene (``scene``, (s, 3)) on the
+    hull's side, or where the faces do not close up edge to edge."""
+    eps = 1e-9 * scale
+    key = np.round(hull.equations / np.array([1, 1, 1, scale]) * 1e6).astype(np.int64)
     _, face_of = np.unique(key, axis=0, return_inverse=True)
-    polygons, face_normals = [], []
+    face_of = face_of.ravel()
+    offsets = np.einsum("px,px->p", patches.normals[members], patches.centroids[members])
+    polygons, normals = [], []
     for f in range(face_of.max() + 1):
-        sel = members[face_of.ravel() == f]
-        normal = patches.normals[sel[0]]
-        pts = patches.vertices[np.unique(patches.corners[sel][patches.corners[sel] >= 0])]
-        polygons.append(_face_polygon(pts, normal))
-        face_normals.append(normal)
+        facets = np.flatnonzero(face_of == f)
+        normal, offset = hull.equations[facets[0], :3], -hull.equations[facets[0], 3]
+        polygon = _face_polygon(points[np.unique(hull.simplices[facets])], normal)
+        on_face = (np.abs(offsets - offset) <= eps) & (patches.normals[members] @ normal > 1 - 1e-9)
+        covered = patches.areas[members[on_face]].sum()
+        if covered < _area(polygon, normal) * (1 - 1e-9) and (scene @ normal - offset).max() > eps:
+            return None        # an opening that lines of sight could pass through
+        polygons.append(polygon)
+        normals.append(normal)
     k = max(len(p) for p in polygons)
     faces = np.stack([np.concatenate([p, np.repeat(p[-1:], k - len(p), axis=0)]) for p in polygons])
     centroids = np.stack([p.mean(axis=0) for p in polygons])
@@ -147,8 +155,14 @@ def _convex_solid(patches, members, hull_corners, scale) -> ConvexSolid | None:
     edges = _edges(polygons, scale)
     if edges is None:
         return None
-    return ConvexSolid(faces, np.array(face_normals), centroids, radii, *edges,
-                       hull_corners, hull_corners.mean(axis=0), members)
+    corners = points[hull.vertices]
+    return ConvexSolid(faces, np.array(normals), centroids, radii, *edges, corners,
+                       corners.mean(axis=0), members)
+
+
+def _area(polygon, normal):
+    """The area of a planar polygon (k, 3) counter-clockwise about ``normal``."""
+    return 0.5 * float(np.cross(polygon, np.roll(polygon, -1, axis=0)).sum(axis=0) @ normal)
 
 
 def _edges(polygons, scale):

@@ -8,6 +8,7 @@ from prosim.formfactors.analytic import unoccluded_exchange
 from prosim.formfactors.nishita import _blocked
 from prosim.formfactors.occluders import Occluders
 from prosim.formfactors.polygons import point_to_point, point_to_polygon
+from prosim.formfactors.sampling import sample_points
 from prosim.testing import box_faces
 from tests.formfactors.cases import GREY, unit_cube
 
@@ -23,12 +24,16 @@ def test_surfaces_are_sorted_into_a_convex_solid_and_an_enclosure(boxed):
     solid = occluders.convex[0]
     assert len(solid.faces) == 6 and len(solid.corners) == 8
     assert sorted(solid.patches) == list(range(96, boxed.n))
-    # an open tube is not a convex solid: one can see through it
+    assert (Occluders.of(boxed).solid_of[:96] == -1).all()           # the room never blocks
+    # an open tube in a room is not a convex solid: the room sees through it. Alone, it is:
+    # no line of sight between points of it can pass through its open ends
     tube = unit_cube(2)
     keep = [k for k in range(tube.n) if k // 4 not in (0, 1)]     # drop the -x and +x faces
     polygons = [tube.polygons([k])[0][::-1] for k in keep]         # facing out
-    occluders = Occluders.of(Patches.from_polygons(polygons, GREY))
+    room = box_faces(np.full(3, -1.0), np.full(3, 2.0), 2, inward=True)
+    occluders = Occluders.of(Patches.from_polygons(polygons + room, GREY))
     assert occluders.convex == [] and len(occluders.other) == 1
+    assert len(Occluders.of(Patches.from_polygons(polygons, GREY)).convex) == 1
 
 
 def test_at_every_point_the_wall_loses_what_the_solid_gains(boxed):
@@ -80,6 +85,15 @@ def test_a_box_standing_on_the_floor_is_a_solid_and_its_contact_is_exact(resting
     seen = sum(point_to_polygon(x, patches.normals[[i]], solid.faces[[f]])[0]
                for f in range(len(solid.faces)))
     assert shadows.sum() == pytest.approx(seen, rel=1e-12)
+    # the same with the room cut into triangles (a repeated corner bounds nothing)
+    room = box_faces(np.zeros(3), np.ones(3), 4, inward=True)
+    halves = [q[[0, 1, 2]] for q in room] + [q[[0, 2, 3]] for q in room]
+    cut = Patches.from_polygons(halves + box_faces(lo, hi, 2, inward=False), GREY)
+    shadows = _blocked(cut, Occluders.of(cut).convex[0], np.full(191, i), np.delete(np.arange(192), i), 1)
+    x = sample_points(cut, [i], 1)[0][0]                          # the one Gauss point
+    assert shadows.sum() / cut.areas[i] == pytest.approx(
+        sum(point_to_polygon(x, cut.normals[[i]], solid.faces[[f]])[0]
+            for f in range(len(solid.faces))), rel=1e-12)
     # a floor patch beside the box and one partly under it, against brute force
     F = get_method("nishita", order=8).matrix(patches)
     assert F.cost["fallback pairs"] == 0
@@ -95,15 +109,49 @@ def test_a_box_standing_on_the_floor_is_a_solid_and_its_contact_is_exact(resting
         assert 1 - F.matrix[i, j] / analytic[i, j] == pytest.approx(fraction, abs=5e-3)
 
 
+def test_a_box_merged_into_the_floor_blocks_as_the_closed_box():
+    # what CSG makes of a box standing on the floor: no floor under the box, the floor's
+    # patches meet the box's corners and the box has no bottom. It is still a convex solid,
+    # closed by the floor
+    lo, hi = np.array([0.25, 0.25, 0.0]), np.array([0.75, 0.75, 0.5])
+    room = box_faces(np.zeros(3), np.ones(3), 4, inward=True)
+    room = [p for p in room if not (np.all(p[:, 2] == 0) and np.all((p[:, :2] >= lo[:2]) & (p[:, :2] <= hi[:2])))]
+    box = box_faces(lo, hi, 2, inward=False)
+    sides = [p for p in box if not np.all(p[:, 2] == 0)]
+    open_box, closed_box = (Patches.from_polygons(room + b, GREY) for b in (sides, box))
+    method = get_method("nishita", order=3, side="row")
+    F, G = method.matrix(open_box), method.matrix(closed_box)
+    assert F.cost["fallback pairs"] == 0 and len(Occluders.of(open_box).convex) == 1
+    assert np.abs(F.matrix[:92, :92] - G.matrix[:92, :92]).max() < 1e-14
+    assert np.abs(F.row_sums() - 1).max() < 3e-4
+
+
+def test_patches_touching_a_thin_solid_take_its_shadows_from_the_far_side():
+    # a lamp set 0.03 deep into the ceiling: from the ceiling beside it the shadow changes
+    # within a tenth of a patch, which Gauss points there miss; the patch at the other end
+    # of each pair sees it move smoothly
+    lo, hi = np.array([0.25, 0.25, 0.97]), np.array([0.75, 0.75, 1.0])
+    room = box_faces(np.zeros(3), np.ones(3), 4, inward=True)
+    room = [p for p in room if not (np.all(p[:, 2] == 1) and np.all((p[:, :2] >= lo[:2]) & (p[:, :2] <= hi[:2])))]
+    lamp = [p for p in box_faces(lo, hi, 2, inward=False) if not np.all(p[:, 2] == 1)]
+    patches = Patches.from_polygons(room + lamp, GREY)
+    F = get_method("nishita", order=3, side="row").matrix(patches)
+    assert F.cost["fallback pairs"] == 0
+    assert np.abs(F.row_sums() - 1).max() < 1.5e-3     # 5e-3 integrated beside the lamp
+    # the default integrates every pair over its far patch: exactly reciprocal, and close
+    auto = get_method("nishita", order=3).matrix(patches)
+    assert auto.reciprocity_error() < 1e-14 and np.abs(auto.matrix - F.matrix).max() < 2e-4
+
+
 def test_rows_sum_to_one_on_its_own_side_and_the_sides_agree(boxed):
     rows = get_method("nishita", order=3, side="row").matrix(boxed)
     assert np.abs(rows.row_sums() - 1).max() < 5e-5
-    lower = get_method("nishita", order=6).matrix(boxed)
+    lower = get_method("nishita", order=6, side="lower").matrix(boxed)
     higher = get_method("nishita", order=6, side="higher").matrix(boxed)
     assert lower.reciprocity_error() < 1e-14
     # two quadratures of the same exact shadows: they agree, and more so at a higher order
     gap6 = np.abs(lower.matrix - higher.matrix).max()
-    gap3 = np.abs(get_method("nishita", order=3).matrix(boxed).matrix
+    gap3 = np.abs(get_method("nishita", order=3, side="lower").matrix(boxed).matrix
                   - get_method("nishita", order=3, side="higher").matrix(boxed).matrix).max()
     assert gap6 < 3e-4 and gap6 < gap3 / 2
     # hidden pairs exchange nothing; pairs nothing stands between keep the analytic factor
