@@ -125,25 +125,7 @@ class Nishita(PairwiseMethod):
         values[:, live[open_]] = unoccluded_exchange(patches, li[open_], lj[open_], self.tol, back,
                                                      whole=whole[live[open_]])[0]
         for solid, sel in shadowed:
-            a, b, at = li[sel], lj[sel], live[sel]
-            if self.side in ("lower", "higher"):
-                first = np.full(len(sel), self.side == "lower")
-            else:
-                # over the patch farther from the solid for its size, where the shadow moves
-                # smoothly with the point; "row" keeps each row's own patch unless that one
-                # is near the solid
-                ca, cb = _clearance(patches, solid, a), _clearance(patches, solid, b)
-                first = ca >= cb
-            lower = np.flatnonzero(first | own)
-            higher = np.flatnonzero(~first | own)
-            over_a, over_b = np.zeros(len(sel)), np.zeros(len(sel))
-            over_a[lower] = _blocked(patches, solid, a[lower], b[lower], self.order)
-            over_b[higher] = _blocked(patches, solid, b[higher], a[higher], self.order)
-            if own:
-                values[0, at] -= np.where((ca < NEAR) & (cb > ca), over_b, over_a)
-                values[1, at] -= np.where((cb < NEAR) & (ca > cb), over_a, over_b)
-            else:
-                values[0, at] -= np.where(first, over_a, over_b)
+            values[:, live[sel]] -= self._shadows(patches, solid, li[sel], lj[sel], own)
         fall = np.flatnonzero(fallback)
         counts = {"pairs": len(live), "hidden pairs": int(hidden.sum()),
                   "shadowed pairs": sum(len(sel) for _, sel in shadowed),
@@ -154,6 +136,27 @@ class Nishita(PairwiseMethod):
             counts["rays"] = c["rays"]
         values = np.maximum(values, 0.0)
         return (values if own else values[0]), counts
+
+
+    def _shadows(self, patches, solid, a, b, own):
+        """What the solid hides of each pair (a, b), integrated over the patch ``side``
+        says: (1, m) exchanges, or (2, m) for rows a and b apart where ``own``."""
+        if self.side in ("lower", "higher"):
+            first = np.full(len(a), self.side == "lower")
+        else:
+            # over the patch farther from the solid for its size, where the shadow moves
+            # smoothly with the point; "row" keeps each row's own patch unless that one is
+            # near the solid
+            ca, cb = _clearance(patches, solid, a), _clearance(patches, solid, b)
+            first = ca >= cb
+        over_a, over_b = np.zeros(len(a)), np.zeros(len(a))
+        lower, higher = np.flatnonzero(first | own), np.flatnonzero(~first | own)
+        over_a[lower] = _blocked(patches, solid, a[lower], b[lower], self.order)
+        over_b[higher] = _blocked(patches, solid, b[higher], a[higher], self.order)
+        if own:
+            return np.stack([np.where((ca < NEAR) & (cb > ca), over_b, over_a),
+                             np.where((cb < NEAR) & (ca > cb), over_a, over_b)])
+        return np.where(first, over_a, over_b)[None]
 
 
 def _clearance(patches, solid, index):
