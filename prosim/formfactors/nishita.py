@@ -16,11 +16,13 @@ pile up in row sums: at each x what the patches lose is what P's faces gain, so 
 
 Pairs P hides wholly (every corner of j inside the cone from every corner of i) are 0;
 pairs it cannot touch (separating axes, :func:`~prosim.formfactors.occluders.may_block`)
-keep the analytic factor. A solid resting on a patch's plane is exact too: where a boundary
-of j lies in a cone plane it is counted once (ties to 1e-12 of the scene's size). Where P
-reaches behind either patch's plane, two solids stand in one pair's way, a surface is not
-a convex solid, or for the back of a transmitting patch, the pair falls back to
-``raycast``'s visibility estimate; ``cost`` counts those pairs.
+keep the analytic factor. Where two solids stand in a pair's way their shadows are joined
+by inclusion-exclusion: L(j ∩ (C1 ∪ C2)) = L(j ∩ C1) + L(j ∩ C2) - L(j ∩ C1 ∩ C2), the last
+a convex region traced the same way. A solid resting on a patch's plane is exact too: where
+a boundary of j lies in a cone plane it is counted once (ties to 1e-12 of the scene's size).
+Where a solid reaches behind either patch's plane, three or more solids stand in one pair's
+way, a surface is not a convex solid, or for the back of a transmitting patch, the pair
+falls back to ``raycast``'s visibility estimate; ``cost`` counts those pairs.
 
 Which surfaces are convex solids, enclosures or neither: :mod:`prosim.formfactors.occluders`.
 
@@ -105,10 +107,9 @@ class Nishita(PairwiseMethod):
         for corners in occluders.other:
             others |= may_block(corners, patches, li, lj)
         convex_count = np.sum(candidates, axis=0) if candidates else np.zeros(len(live), int)
-        fallback = others | (convex_count > 1) | (back & (convex_count > 0))
+        fallback = others | (convex_count > 2) | (back & (convex_count > 0))
         scale = float(np.ptp(patches.vertices, axis=0).max())
         hidden = np.zeros(len(live), bool)
-        shadowed = []
         for solid, hit in zip(occluders.convex, candidates):
             sel = np.flatnonzero(hit & ~fallback)
             # the solid must lie wholly in front of both planes, so that its shadow on either
@@ -117,18 +118,24 @@ class Nishita(PairwiseMethod):
                              _lowest(solid.corners, patches, lj[sel]))
             fallback[sel[low < -1e-9 * scale]] = True
             sel = sel[low >= -1e-9 * scale]
-            wholly = _wholly_hidden(solid, patches, li[sel], lj[sel], 1e-12 * scale)
-            hidden[sel[wholly]] = True
-            shadowed.append((solid, sel[~wholly]))
+            hidden[sel[_wholly_hidden(solid, patches, li[sel], lj[sel], 1e-12 * scale)]] = True
         # hidden pairs exchange nothing; the rest start from what they would unoccluded
-        open_ = np.flatnonzero(~hidden & ~fallback)
-        values[:, live[open_]] = unoccluded_exchange(patches, li[open_], lj[open_], self.tol, back,
-                                                     whole=whole[live[open_]])[0]
-        for solid, sel in shadowed:
+        open_ = ~hidden & ~fallback
+        at = np.flatnonzero(open_)
+        values[:, live[at]] = unoccluded_exchange(patches, li[at], lj[at], self.tol, back,
+                                                  whole=whole[live[at]])[0]
+        # less each solid's shadow, plus where two shadows overlap (inclusion-exclusion)
+        shadowed = 0
+        for k, solid in enumerate(occluders.convex):
+            sel = np.flatnonzero(candidates[k] & open_)
+            shadowed += len(sel)
             values[:, live[sel]] -= self._shadows(patches, solid, li[sel], lj[sel], own)
+            for m in range(k + 1, len(occluders.convex)):
+                both = np.flatnonzero(candidates[k] & candidates[m] & open_)
+                pair = (solid, occluders.convex[m])
+                values[:, live[both]] += self._shadows(patches, pair, li[both], lj[both], own)
         fall = np.flatnonzero(fallback)
-        counts = {"pairs": len(live), "hidden pairs": int(hidden.sum()),
-                  "shadowed pairs": sum(len(sel) for _, sel in shadowed),
+        counts = {"pairs": len(live), "hidden pairs": int(hidden.sum()), "shadowed pairs": shadowed,
                   "fallback pairs": len(fall), "rays": 0}
         if len(fall):
             raycast = RayCast(samples=self.fallback_samples, seed=0)
@@ -139,8 +146,11 @@ class Nishita(PairwiseMethod):
 
 
     def _shadows(self, patches, solid, a, b, own):
-        """What the solid hides of each pair (a, b), integrated over the patch ``side``
-        says: (1, m) exchanges, or (2, m) for rows a and b apart where ``own``."""
+        """What the solid (or a tuple of solids, all at once) hides of each pair (a, b),
+        integrated over the patch ``side`` says: (1, m) exchanges, or (2, m) for rows a and
+        b apart where ``own``."""
+        if not len(a):
+            return np.zeros((2 if own else 1, 0))
         if self.side in ("lower", "higher"):
             first = np.full(len(a), self.side == "lower")
         else:
@@ -160,8 +170,11 @@ class Nishita(PairwiseMethod):
 
 
 def _clearance(patches, solid, index):
-    """(m,) how far each patch is from the solid, in patch sizes (a lower bound: the largest
-    height of its centroid over the solid's face planes, less its radius; 0 touching)."""
+    """(m,) how far each patch is from the solid (the nearest of a tuple), in patch sizes (a
+    lower bound: the largest height of its centroid over the solid's face planes, less its
+    radius; 0 touching)."""
+    if isinstance(solid, tuple):
+        return np.min([_clearance(patches, s, index) for s in solid], axis=0)
     geo = patch_geometry(patches)
     offsets = np.einsum("fx,fx->f", solid.normals, solid.centroids)
     height = (patches.centroids[index] @ solid.normals.T - offsets).max(axis=1)
@@ -209,20 +222,25 @@ def _wholly_hidden(solid, patches, i, j, tie):
 
 
 def _blocked(patches, solid, a, b, order):
-    """A_a times what ``solid`` hides of patch b from patch a, (m,), by Gauss points on a.
+    """A_a times what ``solid`` hides of patch b from patch a, (m,), by Gauss points on a;
+    for a tuple of solids, what all of them hide at once (b cut by every cone: the term
+    inclusion-exclusion takes off where two shadows overlap).
 
     At each point x the shadow is b cut by the cone from x through the solid, and Lambert's
     formula for it is a sum over its boundary: the parts of b's edges inside the cone and
     the parts of the cone's edges (the solid's silhouette) inside the pyramid from x through
-    b. Each term depends only on the directions from x, so nothing is projected or clipped
-    as a polygon; only the segments that cross a plane need their ends found. Arrays run
-    (coordinate, corner or edge, ..., point): numpy works fastest along long rows.
+    b (and inside the other cones). Each term depends only on the directions from x, so
+    nothing is projected or clipped as a polygon; only the segments that cross a plane need
+    their ends found. Arrays run (coordinate, corner or edge, ..., point): numpy works
+    fastest along long rows.
     """
+    solids = solid if isinstance(solid, tuple) else (solid,)
     tie = 1e-12 * float(np.ptp(patches.vertices, axis=0).max())
     own, first = np.unique(a, return_inverse=True)
     points, weights = sample_points(patches, own, order)                 # (u, p, 3), (u, p)
     p = points.shape[1]
-    planes, ends = _silhouette(solid, points.reshape(-1, 3).T, tie)
+    cones = [_silhouette(s, points.reshape(-1, 3).T, tie) for s in solids]
+    planes = np.concatenate([planes for planes, _ in cones], axis=1)     # (3, e, u p)
     # one column per (pair, point) where the point sees b's front
     column = np.arange(len(a) * p)
     pair = column // p
@@ -232,32 +250,39 @@ def _blocked(patches, solid, a, b, order):
     sees = _dot3(r[:, 0], patches.normals[b[pair]].T) < -tie
     r, column, at = r[..., sees], column[sees], at[sees]
     planes = planes[:, :, at]                                           # (3, e, m)
-    # b's corners against the cone's planes; b wholly outside one of them: no shadow
+    # b's corners against the cones' planes; b wholly outside one of them: no shadow
     d = _dot3(planes[:, :, None], r[:, None])                            # (e, k, m)
     near = ~(d > tie).all(axis=1).any(axis=0)
-    d, r, column, at = d[..., near], r[..., near], column[near], at[near]
+    d, r, column, at, planes = d[..., near], r[..., near], column[near], at[near], planes[..., near]
     d_next = np.roll(d, -1, axis=1)
     # an edge of b lying in a cone plane counts where b is on the cone's side of it; the
     # cone's own edge there does not (strict inequality below): a shared boundary once
-    small = (np.abs(d) <= tie) & (planes[..., near] != 0).any(axis=0)[:, None]   # unused: zero
+    used = (planes != 0).any(axis=0)                                    # (e, m); unused: zero
+    small = (np.abs(d) <= tie) & used[:, None]
     if small.any():
         lying = np.nonzero(small & np.roll(small, -1, axis=1))
         away = np.where(d.sum(axis=1)[lying[0], lying[2]] > 0, 1.0, -1.0)
         d[lying], d_next[lying] = away, away
     r_next = np.roll(r, -1, axis=1)
     segments = [_segments_inside(r, r_next, d, d_next, tie)]
-    # the cone's edges against the pyramid from x through b (inside negative: b runs
-    # counter-clockwise seen from its front), where b is not wholly inside the cone
+    # each cone's edges against the pyramid from x through b (inside negative: b runs
+    # counter-clockwise seen from its front) and the other cones, where b is not wholly
+    # inside them all
     cut = np.flatnonzero((d > tie).any(axis=(0, 1)))
     pyramid = _unit3(_cross3(r[..., cut], r_next[..., cut]))             # (3, k, c)
-    ends = ends[:, :, at[cut]]                                          # (3, 2e, c)
-    e = _dot3(pyramid[:, :, None], ends[:, None])                        # (k, 2e, c)
-    # a triangle's repeated corner gives a zero plane, which bounds nothing
-    e = np.where((pyramid != 0).any(axis=0)[:, None], e, -1.0)
-    width = ends.shape[1] // 2
-    owner, start, end = _segments_inside(ends[:, :width], ends[:, width:], e[:, :width],
+    start = 0
+    for k, (_, ends) in enumerate(cones):
+        width = ends.shape[1] // 2
+        others = np.r_[0:start, start + width:planes.shape[1]]
+        start += width
+        bounds = np.concatenate([pyramid, planes[:, others][..., cut]], axis=1)
+        ends = ends[:, :, at[cut]]                                      # (3, 2e, c)
+        e = _dot3(bounds[:, :, None], ends[:, None])                     # (planes, 2e, c)
+        # a triangle's repeated corner or an unused cone plane is zero: it bounds nothing
+        e = np.where((bounds != 0).any(axis=0)[:, None], e, -1.0)
+        owner, s0, s1 = _segments_inside(ends[:, :width], ends[:, width:], e[:, :width],
                                          e[:, width:], -tie)
-    segments.append((cut[owner], start, end))
+        segments.append((cut[owner], s0, s1))
     owner = np.concatenate([s[0] for s in segments])
     normal = patches.normals[a[column[owner] // p]].T
     terms = _lambert_terms(np.concatenate([s[1] for s in segments], axis=1),

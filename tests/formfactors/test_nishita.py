@@ -143,6 +143,29 @@ def test_patches_touching_a_thin_solid_take_its_shadows_from_the_far_side():
     assert auto.reciprocity_error() < 1e-14 and np.abs(auto.matrix - F.matrix).max() < 2e-4
 
 
+def test_where_two_solids_stand_in_the_way_their_shadows_are_joined():
+    # lines of sight from one wall to the opposite one pass through either of two boxes;
+    # the shadows' overlap is counted once (inclusion-exclusion of the cones)
+    boxes = [(np.array([0.2, 0.3, 0.3]), np.array([0.45, 0.7, 0.7])),
+             (np.array([0.55, 0.35, 0.25]), np.array([0.8, 0.65, 0.6]))]
+    polygons = box_faces(np.zeros(3), np.ones(3), 4, inward=True)
+    for lo, hi in boxes:
+        polygons += box_faces(lo, hi, 1, inward=False)
+    patches = Patches.from_polygons(polygons, GREY)
+    F = get_method("nishita", order=8).matrix(patches).matrix
+    analytic = get_method("analytic").matrix(patches).matrix
+    g = (np.arange(40) + 0.5) / 40
+    u, v = (a.ravel() for a in np.meshgrid(g, g, indexing="ij"))
+    for i, j in [(45, 55), (46, 50), (46, 54), (47, 53)]:       # the -y wall to the +y wall
+        x, y = (_grid(patches.polygons([k])[0], u, v) for k in (i, j))
+        a, b = np.repeat(x, len(y), axis=0), np.tile(y, (len(x), 1))
+        kernel = point_to_point(a, patches.normals[i], b, patches.normals[j])
+        first, second = (_through_box(a, b, lo, hi) for lo, hi in boxes)
+        assert first.mean() > 0.02 and second.mean() > 0.02     # both in the way
+        fraction = (kernel * (first | second)).sum() / kernel.sum()
+        assert 1 - F[i, j] / analytic[i, j] == pytest.approx(fraction, abs=5e-3)
+
+
 def test_rows_sum_to_one_on_its_own_side_and_the_sides_agree(boxed):
     rows = get_method("nishita", order=3, side="row").matrix(boxed)
     assert np.abs(rows.row_sums() - 1).max() < 5e-5
