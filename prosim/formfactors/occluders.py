@@ -79,10 +79,11 @@ def _classify(patches: Patches) -> Occluders:
     scale = float(np.ptp(patches.vertices, axis=0).max())
     eps = 1e-9 * scale
     # the scene's extreme points decide which planes have all of it on one side
-    scene = patches.vertices[_hull(patches.vertices).vertices] if _hull(patches.vertices) is not None \
-        else patches.vertices
+    hull = _hull(patches.vertices)
+    scene = patches.vertices if hull is None else patches.vertices[hull.vertices]
     geo = patch_geometry(patches)
-    lowest = (scene @ patches.normals.T - geo.offsets).min(axis=0)        # (n,)
+    lowest = np.concatenate([(scene @ patches.normals[k:k + 4096].T).min(axis=0)
+                             for k in range(0, n, 4096)]) - geo.offsets    # (n,), in blocks
     blocking = np.flatnonzero(lowest < -eps)
     corners = patches.corners[blocking]
     rows = np.repeat(np.arange(len(blocking)), 4)
