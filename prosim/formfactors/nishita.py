@@ -130,9 +130,13 @@ class Nishita(PairwiseMethod):
             sel = np.flatnonzero(candidates[k] & open_)
             shadowed += len(sel)
             values[:, live[sel]] -= self._shadows(patches, solid, li[sel], lj[sel], own)
-            for m in range(k + 1, len(occluders.convex)):
-                both = np.flatnonzero(candidates[k] & candidates[m] & open_)
-                pair = (solid, occluders.convex[m])
+        two = np.flatnonzero((convex_count == 2) & open_)
+        if len(two):
+            which = np.stack(candidates)[:, two]                        # (solids, t)
+            first, second = which.argmax(axis=0), len(which) - 1 - which[::-1].argmax(axis=0)
+            for k, m in set(zip(first.tolist(), second.tolist())):
+                both = two[(first == k) & (second == m)]
+                pair = (occluders.convex[k], occluders.convex[m])
                 values[:, live[both]] += self._shadows(patches, pair, li[both], lj[both], own)
         fall = np.flatnonzero(fallback)
         counts = {"pairs": len(live), "hidden pairs": int(hidden.sum()), "shadowed pairs": shadowed,
