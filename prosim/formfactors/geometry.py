@@ -25,6 +25,8 @@ class PatchGeometry:
         The largest distance of a corner from the centroid.
     low, high : (n, 3) float
         Bounding box corners.
+    scale : float
+        The scene's size (the longest side of its bounding box).
     eps : float
         A length far below any feature: 1e-12 of the scene's size.
     """
@@ -37,7 +39,8 @@ class PatchGeometry:
         self._normals = np.ascontiguousarray(patches.normals.T)
         self.radius = np.linalg.norm(self.polygons - patches.centroids[:, None], axis=2).max(axis=1)
         self.low, self.high = self.polygons.min(axis=1), self.polygons.max(axis=1)
-        self.eps = 1e-12 * float(np.ptp(patches.vertices, axis=0).max())
+        self.scale = float(np.ptp(patches.vertices, axis=0).max())
+        self.eps = 1e-12 * self.scale
         self._rules = {}
 
     def rule(self, order: int):

@@ -108,7 +108,7 @@ class Nishita(PairwiseMethod):
             others |= may_block(corners, patches, li, lj)
         convex_count = np.sum(candidates, axis=0) if candidates else np.zeros(len(live), int)
         fallback = others | (convex_count > 2) | (back & (convex_count > 0))
-        scale = float(np.ptp(patches.vertices, axis=0).max())
+        scale = patch_geometry(patches).scale
         hidden = np.zeros(len(live), bool)
         for solid, hit in zip(occluders.convex, candidates):
             sel = np.flatnonzero(hit & ~fallback)
@@ -180,8 +180,7 @@ def _clearance(patches, solid, index):
     if isinstance(solid, tuple):
         return np.min([_clearance(patches, s, index) for s in solid], axis=0)
     geo = patch_geometry(patches)
-    offsets = np.einsum("fx,fx->f", solid.normals, solid.centroids)
-    height = (patches.centroids[index] @ solid.normals.T - offsets).max(axis=1)
+    height = (patches.centroids[index] @ solid.normals.T - solid.offsets).max(axis=1)
     return np.maximum(height - geo.radius[index], 0.0) / (2 * geo.radius[index])
 
 
@@ -239,7 +238,7 @@ def _blocked(patches, solid, a, b, order):
     fastest along long rows.
     """
     solids = solid if isinstance(solid, tuple) else (solid,)
-    tie = 1e-12 * float(np.ptp(patches.vertices, axis=0).max())
+    tie = patch_geometry(patches).eps
     own, first = np.unique(a, return_inverse=True)
     points, weights = sample_points(patches, own, order)                 # (u, p, 3), (u, p)
     p = points.shape[1]
@@ -352,8 +351,7 @@ def _silhouette(solid, x, tie):
         The silhouette edges relative to the point, their starts then their ends, ordered
         counter-clockwise seen from it (as the shadow is traced); zero where unused.
     """
-    offsets = np.einsum("fx,fx->f", solid.normals, solid.centroids)
-    front = solid.normals @ x - offsets[:, None] > tie                   # (f, q)
+    front = solid.normals @ x - solid.offsets[:, None] > tie                   # (f, q)
     rim = front[solid.edge_faces[:, 0]] != front[solid.edge_faces[:, 1]]  # (edges, q)
     width = max(1, int(rim.sum(axis=0).max(initial=0)))
     pick = np.argsort(~rim, axis=0, kind="stable")[:width]               # silhouette first

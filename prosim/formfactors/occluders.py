@@ -36,12 +36,14 @@ from .geometry import patch_geometry
 class ConvexSolid:
     """One convex solid: its planar faces, (f, k, 3) counter-clockwise from outside (padded by
     repeating the last corner), their outward normals (f, 3), centroids (f, 3) and radii
-    (f,); its edges (e, 2, 3) and the two faces each joins (e, 2); its hull corners (c, 3)
-    and a point inside it (3,); and the patches it is made of."""
+    (f,), and the planes' offsets normal . centroid (f,); its edges (e, 2, 3) and the two
+    faces each joins (e, 2); its hull corners (c, 3) and a point inside it (3,); and the
+    patches it is made of."""
 
     faces: np.ndarray
     normals: np.ndarray
     centroids: np.ndarray
+    offsets: np.ndarray
     radii: np.ndarray
     edges: np.ndarray
     edge_faces: np.ndarray
@@ -76,12 +78,12 @@ class Occluders:
 
 def _classify(patches: Patches) -> Occluders:
     n = patches.n
-    scale = float(np.ptp(patches.vertices, axis=0).max())
+    geo = patch_geometry(patches)
+    scale = geo.scale
     eps = 1e-9 * scale
     # the scene's extreme points decide which planes have all of it on one side
     hull = _hull(patches.vertices)
     scene = patches.vertices if hull is None else patches.vertices[hull.vertices]
-    geo = patch_geometry(patches)
     lowest = np.concatenate([(scene @ patches.normals[k:k + 4096].T).min(axis=0)
                              for k in range(0, n, 4096)]) - geo.offsets    # (n,), in blocks
     blocking = np.flatnonzero(lowest < -eps)
@@ -115,8 +117,7 @@ def _heights(points, patches, members, block=256):
     low, high = np.inf, -np.inf
     for start in range(0, len(members), block):
         sel = members[start:start + block]
-        offsets = np.einsum("px,px->p", patches.normals[sel], patches.centroids[sel])
-        h = points @ patches.normals[sel].T - offsets
+        h = points @ patches.normals[sel].T - patch_geometry(patches).offsets[sel]
         low, high = min(low, float(h.min())), max(high, float(h.max()))
     return low, high
 
@@ -137,13 +138,13 @@ def _convex_solid(patches, members, points, hull, scene, scale) -> ConvexSolid |
     key = np.round(hull.equations / np.array([1, 1, 1, scale]) * 1e6).astype(np.int64)
     _, face_of = np.unique(key, axis=0, return_inverse=True)
     face_of = face_of.ravel()
-    offsets = np.einsum("px,px->p", patches.normals[members], patches.centroids[members])
+    patch_offsets = patch_geometry(patches).offsets[members]
     polygons, normals = [], []
     for f in range(face_of.max() + 1):
         facets = np.flatnonzero(face_of == f)
         normal, offset = hull.equations[facets[0], :3], -hull.equations[facets[0], 3]
         polygon = _face_polygon(points[np.unique(hull.simplices[facets])], normal)
-        on_face = (np.abs(offsets - offset) <= eps) & (patches.normals[members] @ normal > 1 - 1e-9)
+        on_face = (np.abs(patch_offsets - offset) <= eps) & (patches.normals[members] @ normal > 1 - 1e-9)
         covered = patches.areas[members[on_face]].sum()
         if covered < _area(polygon, normal) * (1 - 1e-9) and (scene @ normal - offset).max() > eps:
             return None        # an opening that lines of sight could pass through
@@ -157,7 +158,9 @@ def _convex_solid(patches, members, points, hull, scene, scale) -> ConvexSolid |
     if edges is None:
         return None
     corners = points[hull.vertices]
-    return ConvexSolid(faces, np.array(normals), centroids, radii, *edges, corners,
+    normals = np.array(normals)
+    offsets = np.einsum("fx,fx->f", normals, centroids)
+    return ConvexSolid(faces, normals, centroids, offsets, radii, *edges, corners,
                        corners.mean(axis=0), members)
 
 
