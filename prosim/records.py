@@ -70,6 +70,9 @@ class Scene:
         Where the scene came from (script path, TOML path or 'procedural').
     parameters : mapping
         The parameters the scene was built with.
+    triangle_sheet : (t,) bool
+        Triangles of thin two-sided sheets (:class:`prosim.scene.Sheet`): they lie in the air,
+        are not part of its closed boundary, and each becomes two patches (one per side).
     """
 
     name: str
@@ -84,8 +87,12 @@ class Scene:
     tolerance: float
     source: str = "procedural"
     parameters: Mapping = field(default_factory=dict)
+    triangle_sheet: np.ndarray | None = None
 
     def __post_init__(self):
+        if self.triangle_sheet is None:
+            object.__setattr__(self, "triangle_sheet", np.zeros(len(self.triangles), bool))
+        object.__setattr__(self, "triangle_sheet", _frozen(self.triangle_sheet, bool))
         for name, dtype in (("vertices", float), ("triangles", np.int64),
                             ("triangle_material", np.int64), ("triangle_face", np.int64),
                             ("face_solid", np.int64)):
@@ -137,6 +144,10 @@ class Patches:
     materials : tuple of Material
     name : str
         Name of the scene the patches were made from.
+    twin : (n,) int
+        For a side of a thin two-sided sheet, the patch on its other side (same polygon,
+        opposite normal); -1 for every other patch. Light arriving at one side is partly
+        transmitted out of its twin.
     """
 
     vertices: np.ndarray
@@ -149,18 +160,21 @@ class Patches:
     region: np.ndarray
     materials: tuple[Material, ...]
     name: str = "patches"
+    twin: np.ndarray | None = None
 
     def __post_init__(self):
+        if self.twin is None:
+            object.__setattr__(self, "twin", np.full(len(self.corners), -1))
         for name, dtype in (("vertices", float), ("corners", np.int64), ("normals", float),
                             ("areas", float), ("centroids", float), ("material", np.int64),
-                            ("source_face", np.int64), ("region", np.int64)):
+                            ("source_face", np.int64), ("region", np.int64), ("twin", np.int64)):
             object.__setattr__(self, name, _frozen(getattr(self, name), dtype))
         object.__setattr__(self, "materials", tuple(self.materials))
 
     # ---- construction -------------------------------------------------------------
     @classmethod
     def from_corners(cls, vertices, corners, material, materials, source_face=None,
-                     region=None, name="patches") -> "Patches":
+                     region=None, name="patches", twin=None) -> "Patches":
         """Build patches from shared vertices and corner indices, deriving the geometry.
 
         Parameters
@@ -169,7 +183,7 @@ class Patches:
         corners : (n, 4) int, -1 in the last column for triangles
         material : (n,) int
         materials : sequence of Material
-        source_face, region : (n,) int, optional
+        source_face, region, twin : (n,) int, optional
         """
         vertices = np.asarray(vertices, dtype=float)
         corners = np.asarray(corners, dtype=np.int64)
@@ -184,7 +198,7 @@ class Patches:
                    centroids=centroids, material=np.asarray(material),
                    source_face=np.full(n, -1) if source_face is None else source_face,
                    region=np.arange(n) if region is None else region,
-                   materials=tuple(materials), name=name)
+                   materials=tuple(materials), name=name, twin=twin)
 
     @classmethod
     def from_polygons(cls, polygons: Sequence, materials, name="polygons",
@@ -302,8 +316,10 @@ class Patches:
         return offsets, patch_of[order]
 
     def open_edges(self) -> np.ndarray:
-        """(k, 2) int: edges not matched by exactly one opposite edge of another patch."""
-        edges = self.edges()
+        """(k, 2) int: edges not matched by exactly one opposite edge of another patch.
+
+        Sides of sheets (``twin >= 0``) are left out: a sheet is closed by its other side."""
+        edges = self.edges()[np.repeat(self.twin < 0, np.where(self.is_quad, 4, 3))]
         key = np.sort(edges, axis=1)
         uniq, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
         inverse = inverse.ravel()
@@ -569,7 +585,7 @@ class Solution:
         if self.patches is not None:
             p = self.patches
             extra = {"vertices": p.vertices, "corners": p.corners, "material": p.material,
-                     "source_face": p.source_face, "region": p.region}
+                     "source_face": p.source_face, "region": p.region, "twin": p.twin}
             materials = [dict(name=m.name, reflectance=m.reflectance, emission=m.emission,
                               transmittance=m.transmittance) for m in p.materials]
         else:
@@ -592,7 +608,8 @@ class Solution:
                 materials = [Material(**m) for m in info["materials"]]
                 patches = Patches.from_corners(data["vertices"], data["corners"], data["material"],
                                                materials, data["source_face"], data["region"],
-                                               name=info["name"])
+                                               name=info["name"],
+                                               twin=data["twin"] if "twin" in data.files else None)
             history = {k[len("history_"):]: data[k] for k in data.files if k.startswith("history_")}
             return cls(data["radiosity"], data["areas"], info["solver"], info["parameters"],
                        info["steps"], info["converged"], info["seconds"], history, (), patches)

@@ -69,13 +69,18 @@ class FormFactorMethod:
         if back not in (True, False, "auto"):
             raise FormFactorError(f"back is {back!r}; give True, False or 'auto'")
         rows = np.arange(patches.n) if back is True else \
-            np.flatnonzero(patches.transmittance.max(axis=1) > 0) if back == "auto" else []
+            np.flatnonzero(patches.transmittance.max(axis=1) > 0) if back == "auto" else \
+            np.zeros(0, int)
         if len(rows):
             behind = np.zeros_like(matrix)
-            for block in np.array_split(rows, max(1, len(rows) // 64)):
-                behind[block], c = self._back_rows(patches, block)
-                for key, value in c.items():
-                    counts[f"back {key}"] = counts.get(f"back {key}", 0) + value
+            # a sheet's side sends on what arrives at its other side: T_ij = F_twin(i) j
+            sides = rows[patches.twin[rows] >= 0]
+            behind[sides] = matrix[patches.twin[sides]]
+            rows = rows[patches.twin[rows] < 0]
+        for block in np.array_split(rows, max(1, len(rows) // 64)) if len(rows) else ():
+            behind[block], c = self._back_rows(patches, block)
+            for key, value in c.items():
+                counts[f"back {key}"] = counts.get(f"back {key}", 0) + value
         seconds = time.perf_counter() - start
         nbytes = int(matrix.nbytes) + (0 if behind is None else int(behind.nbytes))
         cost = {"seconds": seconds, "bytes": nbytes, **counts}
@@ -83,10 +88,13 @@ class FormFactorMethod:
                            back=behind)
 
     def back_row(self, patches: Patches, i: int) -> np.ndarray:
-        """(n,) float: T_ij, from the back of patch ``i`` (transmission)."""
+        """(n,) float: T_ij, from the back of patch ``i`` (transmission); for a sheet's side,
+        F of its other side."""
         self._check(patches)
         if not 0 <= int(i) < patches.n:
             raise FormFactorError(f"patch index {i} is out of range: there are {patches.n} patches")
+        if patches.twin[i] >= 0:
+            return self.row(patches, patches.twin[i])
         return self._back_rows(patches, np.array([int(i)]))[0][0]
 
     def row(self, patches: Patches, i: int) -> np.ndarray:

@@ -28,6 +28,7 @@ class Visibility:
         self.scale = float(np.ptp(patches.vertices, axis=0).max())
         self.offset = 1e-6 * self.scale
         self.normals = patches.normals
+        self.twin = patches.twin
         self.rays = 0
 
     @classmethod
@@ -52,8 +53,18 @@ class Visibility:
         tri = self.intersector.intersects_first(np.ascontiguousarray(origins),
                                                 np.ascontiguousarray(directions))
         patch = np.where(tri >= 0, self.patch_of_triangle[np.maximum(tri, 0)], -1)
+        patch = self._facing_side(directions, patch)
         if through_back_faces:
             patch = self._past_back_faces(origins, directions, patch)
+        return patch
+
+    def _facing_side(self, directions, patch):
+        """A sheet's two sides lie in one plane, and Embree reports either: take the side
+        that faces the ray."""
+        hit = np.flatnonzero(patch >= 0)
+        hit = hit[self.twin[patch[hit]] >= 0]
+        away = np.einsum("ij,ij->i", directions[hit], self.normals[patch[hit]]) > 0
+        patch[hit[away]] = self.twin[patch[hit[away]]]
         return patch
 
     def _past_back_faces(self, origins, directions, patch, passes=8):
@@ -70,7 +81,8 @@ class Visibility:
             tri2 = self.intersector.intersects_first(start, np.ascontiguousarray(directions[todo][ray]))
             self.rays += 2 * len(todo)
             patch[todo] = -1
-            patch[todo[ray]] = np.where(tri2 >= 0, self.patch_of_triangle[np.maximum(tri2, 0)], -1)
+            patch[todo[ray]] = self._facing_side(
+                directions[todo][ray], np.where(tri2 >= 0, self.patch_of_triangle[np.maximum(tri2, 0)], -1))
             origins = origins.copy()
             origins[todo[ray]] = start
             todo = todo[ray][tri2 >= 0]
@@ -111,7 +123,9 @@ class Visibility:
             hit = todo[ray]
             travelled = np.linalg.norm(where - start[hit], axis=1)
             before = travelled < left[hit] - 2 * self.offset
-            facing = np.einsum("ij,ij->i", direction[hit], self.normals[self.patch_of_triangle[tri]])
+            met = self.patch_of_triangle[tri]
+            facing = np.einsum("ij,ij->i", direction[hit], self.normals[met])
+            facing[self.twin[met] >= 0] = -1.0        # a sheet has a side facing every ray
             clear[hit[before & (facing < 0)]] = False
             again = hit[before & (facing >= 0)]       # met from behind: go on past it
             step = travelled[before & (facing >= 0)] + self.offset

@@ -12,14 +12,15 @@
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 
 import numpy as np
 
 from ..errors import MeshError
 from ..polygons import point_inside, signed_area
-from ..records import Patches, Scene
-from .regions import Chain, Region, find_regions
+from ..records import Patches, Scene, merge_close_points
+from .regions import Chain, Region, find_regions, imprint
 
 MAX_ROUNDS = 8
 QUAD_MAX_ASPECT = 4.0
@@ -51,7 +52,9 @@ def make_patches(scene: Scene, max_edge: float | None = None, min_angle: float =
     Returns
     -------
     Patches
-        Closed and conforming: every patch edge is shared by exactly two patches.
+        Closed and conforming: every patch edge is shared by exactly two patches. The sides
+        of thin sheets (``scene.triangle_sheet``) come last: all front sides, then all back
+        sides in the same order, paired by ``twin``.
     """
     if max_edge is None:
         max_edge = default_max_edge(scene)
@@ -63,8 +66,22 @@ def make_patches(scene: Scene, max_edge: float | None = None, min_angle: float =
     if max_edge < size * 1e-4:
         raise MeshError(f"max_edge {max_edge} is {size / max_edge:.0f} times smaller than the "
                         f"scene ({size:.3g} across); that would make billions of patches")
+    sheets = _part(scene, scene.triangle_sheet) if scene.triangle_sheet.any() else None
+    air = _mesh_surface(_part(scene, ~scene.triangle_sheet), max_edge, min_angle, quads,
+                        imprints=None if sheets is None else _open_edges(sheets))
+    air.check_closed()
+    if sheets is None:
+        return air
+    return _with_sheets(air, _mesh_surface(sheets, max_edge, min_angle, quads))
+
+
+def _mesh_surface(scene: Scene, max_edge, min_angle, quads, imprints=None) -> Patches:
+    """Mesh one surface (the air's closed boundary, or the sheets) region by region;
+    ``imprints`` (s, 2, 3): segments the patch edges must follow where they lie inside a region."""
     regions, chains, _ = find_regions(scene)
     V = scene.vertices
+    if imprints is not None:
+        imprint(regions, V, imprints, float(np.ptp(V, axis=0).max()))
     _initial_subdivision(regions, chains, V, max_edge)
 
     meshes: dict[int, tuple] = {}
@@ -83,6 +100,47 @@ def make_patches(scene: Scene, max_edge: float | None = None, min_angle: float =
         dirty = {r for key in changed for r in chains[key].regions if r >= 0}
 
     return _assemble(scene, regions, chains, meshes)
+
+
+def _open_edges(scene: Scene) -> np.ndarray:
+    """(s, 2, 3) float: the edges of the scene's triangles that only one triangle has."""
+    T = scene.triangles
+    edges = np.sort(np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]]), axis=1)
+    unique, counts = np.unique(edges, axis=0, return_counts=True)
+    return scene.vertices[unique[counts == 1]]
+
+
+def _part(scene: Scene, keep: np.ndarray) -> Scene:
+    """The scene's triangles where ``keep``, with only the vertices they use."""
+    used, inverse = np.unique(scene.triangles[keep], return_inverse=True)
+    return dataclasses.replace(scene, vertices=scene.vertices[used],
+                               triangles=inverse.reshape(-1, 3),
+                               triangle_material=scene.triangle_material[keep],
+                               triangle_face=scene.triangle_face[keep],
+                               triangle_sheet=scene.triangle_sheet[keep])
+
+
+def _with_sheets(air: Patches, front: Patches) -> Patches:
+    """The air's patches, then the sheets' front sides, then their back sides: the same
+    polygons on their own vertices (so each side is shaded on its own), turned the other way."""
+    n, m, v = air.n, front.n, len(front.vertices)
+    offset = len(air.vertices)
+    front_corners = np.where(front.corners >= 0, front.corners + offset, -1)
+    back_corners = np.where(front.corners >= 0, front.corners + offset + v, -1)
+    # reversed: corners (a, b, c, d) -> (a, d, c, b); a triangle's (a, b, c) -> (a, c, b)
+    quad = front.is_quad
+    back_corners = np.where(quad[:, None], back_corners[:, [0, 3, 2, 1]],
+                            np.column_stack([back_corners[:, [0, 2, 1]], np.full(m, -1)]))
+    regions = air.region.max() + 1
+    return Patches.from_corners(
+        np.concatenate([air.vertices, front.vertices, front.vertices]),
+        np.concatenate([air.corners, front_corners, back_corners]),
+        np.concatenate([air.material, front.material, front.material]), air.materials,
+        source_face=np.concatenate([air.source_face, front.source_face, front.source_face]),
+        region=np.concatenate([air.region, front.region + regions,
+                               front.region + regions + front.region.max() + 1]),
+        name=air.name,
+        twin=np.concatenate([np.full(n, -1), np.arange(m) + n + m, np.arange(m) + n]))
 
 
 # ---- chain subdivision ---------------------------------------------------------------------
@@ -174,7 +232,7 @@ def _mesh_region(region, chains, V, max_edge, min_angle, quads, allow_boundary_p
     """Mesh one region. Returns ((point keys, uv, cells), requests) where cells is
     (c, 4) int into the local points (-1 for triangles), and requests maps chain keys to
     new parameters the region wants on them."""
-    if quads:
+    if quads and not region.imprints:
         grid = _structured(region, chains, V)
         if grid is not None:
             return grid
@@ -262,6 +320,19 @@ def _triangulate(region, chains, V, max_edge, min_angle, quads, allow_boundary_p
                 i += 1
     points = np.array([_position(k, chains, V) for k in keys])
     uv = region.to_2d(points)
+    # imprinted segments, cut to max_edge; Triangle keeps them as edges (marker 1: interior)
+    if region.imprints:
+        cut = [a + (b - a) * np.linspace(0, 1, max(1, int(np.ceil(np.linalg.norm(b - a) /
+                                                                   max_edge))) + 1)[:, None]
+               for a, b in region.imprints]
+        extra, inverse = merge_close_points(np.column_stack([np.concatenate(cut),
+                                                              np.zeros(sum(map(len, cut)))]))
+        ends = np.cumsum([0] + [len(c) for c in cut])
+        for start, stop in zip(ends[:-1], ends[1:]):
+            segments.extend(zip(len(uv) + inverse[start:stop - 1], len(uv) + inverse[start + 1:stop]))
+            markers.extend([1] * (stop - start - 1))
+        keys.extend(("i", region.index, k) for k in range(len(extra)))
+        uv = np.concatenate([uv, extra[:, :2]])
     for loop in region.loops:
         ring = region.to_2d(V[loop])
         if signed_area(ring) < 0:  # a hole: Triangle needs a point inside it
@@ -300,7 +371,8 @@ def _triangulate(region, chains, V, max_edge, min_angle, quads, allow_boundary_p
     tri_uv = new_uv[triangles]
     flip = _signed_area_many(tri_uv) < 0
     triangles[flip] = triangles[flip][:, ::-1]
-    cells = _merge_quads(new_uv, triangles) if quads else \
+    imprinted = out["segments"][out["segment_markers"].ravel() == 1]
+    cells = _merge_quads(new_uv, triangles, map(tuple, np.sort(imprinted, axis=1))) if quads else \
         np.concatenate([triangles, -np.ones((len(triangles), 1), int)], axis=1)
     return (all_keys, new_uv, cells), requests
 
@@ -339,16 +411,18 @@ def _quad_angles(quads_uv):
     return np.degrees(np.arccos(np.clip(cos, -1, 1))), np.all(cross > 0, axis=1)
 
 
-def _merge_quads(uv, triangles):
-    """Greedily merge pairs of triangles sharing an edge into regular convex quads."""
+def _merge_quads(uv, triangles, keep=()):
+    """Greedily merge pairs of triangles sharing an edge into regular convex quads; the
+    edges in ``keep`` ((min, max) point pairs: imprinted segments) stay edges."""
     n = len(triangles)
+    keep = set(keep)
     edge_tri: dict = {}
     for t, (a, b, c) in enumerate(triangles):
         for e0, e1, opp in ((a, b, c), (b, c, a), (c, a, b)):
             edge_tri.setdefault((min(e0, e1), max(e0, e1)), []).append((t, e0, e1, opp))
     candidates, quads_list = [], []
     for (p, q), users in edge_tri.items():
-        if len(users) != 2:
+        if len(users) != 2 or (p, q) in keep:
             continue
         (t1, a, b, c), (t2, _, _, d) = users
         quad = [c, a, d, b]  # triangle t1 is (a, b, c) ccw: c-a-d-b goes around ccw
@@ -406,7 +480,6 @@ def _assemble(scene: Scene, regions, chains, meshes) -> Patches:
     patches = Patches.from_corners(vertices, corners, np.concatenate(material), scene.materials,
                                    source_face=np.concatenate(faces),
                                    region=np.concatenate(region_of), name=scene.name)
-    patches.check_closed()
     return patches
 
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..polygons import signed_area
 from ..records import Scene
 
 COPLANAR = 1e-9  # relative to the scene size: the distance that counts as "in the plane"
@@ -31,6 +32,9 @@ class Region:
     loops : list of list of int
         Each loop is the sequence of corner vertex ids (scene vertices), counter-clockwise
         around the normal for the outer boundary, clockwise for holes.
+    imprints : list of (2, 2) float
+        Segments inside the region (in its plane coordinates) that patch edges must follow:
+        where a sheet stands on it, so no patch lies on both sides of the sheet.
     """
 
     index: int
@@ -41,6 +45,7 @@ class Region:
     triangles: np.ndarray
     loops: list = field(default_factory=list)
     area: float = 0.0
+    imprints: list = field(default_factory=list)   # (2, 2) uv segments the mesh must follow
 
     def to_2d(self, points: np.ndarray) -> np.ndarray:
         """(m, 3) points in the plane -> (m, 2) coordinates."""
@@ -95,7 +100,7 @@ def find_regions(scene: Scene):
     order = np.lexsort((key[:, 1], key[:, 0]))
     sk = key[order]
     same = np.all(sk[1:] == sk[:-1], axis=1)
-    pairs = np.stack([order[:-1][same], order[1:][same]], axis=1)  # manifold: exactly 2 each
+    pairs = np.stack([order[:-1][same], order[1:][same]], axis=1)  # manifold: at most 2 each
 
     # union coplanar neighbours of one material
     parent = list(range(len(T)))
@@ -134,11 +139,12 @@ def find_regions(scene: Scene):
         regions.append(Region(index=r, material=int(material[tris[0]]), normal=n, origin=origin,
                               axes=np.stack([u, v]), triangles=tris, area=float(w.sum())))
 
-    # boundary half-edges: the twin lies in another region
-    twin = np.empty(len(half), dtype=np.int64)
+    # boundary half-edges: the twin lies in another region (-1: none, an open sheet's edge)
+    twin = np.full(len(half), -1, dtype=np.int64)
     twin[pairs[:, 0]], twin[pairs[:, 1]] = pairs[:, 1], pairs[:, 0]
     half_region = triangle_region[tri_of]
-    boundary = np.flatnonzero(half_region != half_region[twin])
+    other = np.where(twin >= 0, half_region[np.maximum(twin, 0)], -1)
+    boundary = np.flatnonzero(half_region != other)
 
     # corners: boundary vertices where the direction or the pair of regions changes
     incident: dict[int, list[int]] = {}
@@ -155,8 +161,8 @@ def find_regions(scene: Scene):
             corner.add(vtx)
             continue
         (e1, h1), (e2, h2) = edges.items()
-        pair1 = tuple(sorted((half_region[h1], half_region[twin[h1]])))
-        pair2 = tuple(sorted((half_region[h2], half_region[twin[h2]])))
+        pair1 = tuple(sorted((half_region[h1], other[h1])))
+        pair2 = tuple(sorted((half_region[h2], other[h2])))
         if pair1 != pair2:
             corner.add(vtx)
             continue
@@ -199,3 +205,28 @@ def find_regions(scene: Scene):
                     chains[k] = Chain(a=k[0], b=k[1], regions=(region.index, -1),
                                       length=float(np.linalg.norm(V[b] - V[a])))
     return regions, chains, triangle_region
+
+
+def imprint(regions: list, V: np.ndarray, segments: np.ndarray, scale: float) -> None:
+    """Give each region the ``segments`` (s, 2, 3) that lie in its plane, strictly inside it.
+
+    A segment that touches a region's boundary is not imprinted (its mesh would need a point
+    on the boundary chain); such a sheet edge meets the patches it crosses as it is."""
+    from shapely.geometry import LineString, Polygon
+
+    eps = COPLANAR * scale
+    for region in regions:
+        height = (segments - region.origin) @ region.normal            # (s, 2)
+        near = np.flatnonzero(np.abs(height).max(axis=1) <= eps)
+        if not len(near):
+            continue
+        rings = [region.to_2d(V[loop]) for loop in region.loops]
+        outer = [r for r in rings if signed_area(r) > 0]
+        if len(outer) != 1:
+            continue
+        holes = [r for r in rings if signed_area(r) < 0]
+        inside = Polygon(outer[0], holes).buffer(-1e-6 * scale)
+        for k in near:
+            uv = region.to_2d(segments[k])
+            if inside.contains(LineString(uv)):
+                region.imprints.append(uv)

@@ -2,8 +2,9 @@
 from ..materials import Material
 from ..records import Camera
 from .csg import Body, difference, intersection, pyramid, union
+from .sheet import Sheet
 from .environment import Environment
 from .loader import available_scenes, load_environment, load_scene
 
-__all__ = ["Material", "Camera", "Body", "union", "difference", "intersection", "pyramid",
+__all__ = ["Material", "Camera", "Body", "Sheet", "union", "difference", "intersection", "pyramid",
            "Environment", "load_scene", "load_environment", "available_scenes"]

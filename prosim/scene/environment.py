@@ -8,6 +8,9 @@ and takes the air's boundary with its normals turned to point into the air. So t
 surfaces face inward and the objects' outward, and surfaces in contact (a box standing on the
 floor, a lamp on a table) leave nothing hidden behind: the footprint is neither on the floor nor
 on the box, because it is not on the boundary of the air.
+
+Thin sheets (:class:`~prosim.scene.Sheet`) take no part in the booleans: they are added
+inside the air as they are, and must lie in it.
 """
 from __future__ import annotations
 
@@ -20,6 +23,8 @@ from ..errors import SceneError
 from ..materials import Material
 from ..records import Camera, Scene
 from .csg import Body, FaceTable, to_manifold
+from .sheet import Sheet, winding_numbers
+from .tessellate import tessellate_sheet
 
 
 @dataclass
@@ -30,8 +35,9 @@ class Environment:
     ----------
     enclosure : Body
         The room: its inside is the environment.
-    objects : sequence of Body
-        Things in the room. Overlapping objects are united; parts outside the room are cut off.
+    objects : sequence of Body or Sheet
+        Things in the room. Overlapping bodies are united; parts outside the room are cut off.
+        Sheets must lie in the air (inside the room, outside every body).
     camera : Camera, optional
         The default view; if omitted, one is placed inside the enclosure looking at its centre.
     tolerance : float
@@ -55,15 +61,19 @@ class Environment:
             raise SceneError(f"scene {self.name!r}: enclosure must be a Body, got {self.enclosure!r}")
         objects = list(self.objects)
         for k, obj in enumerate(objects):
-            if not isinstance(obj, Body):
-                raise SceneError(f"scene {self.name!r}: objects[{k}] is {obj!r}, not a Body; "
-                                 "wrap build123d shapes as Body(shape, material)")
+            if not isinstance(obj, (Body, Sheet)):
+                raise SceneError(f"scene {self.name!r}: objects[{k}] is {obj!r}, not a Body or "
+                                 "Sheet; wrap build123d shapes as Body(shape, material)")
         if not (np.isfinite(self.tolerance) and self.tolerance > 0):
             raise SceneError(f"scene {self.name!r}: tolerance is {self.tolerance}; use a small "
                              "positive length such as 0.01")
         table = FaceTable(face_leaf=[], leaves=[], face_material=[])
         enclosure = to_manifold(self.enclosure, self.tolerance, table)
-        object_manifolds = [to_manifold(obj, self.tolerance, table) for obj in objects]
+        object_manifolds = [to_manifold(obj, self.tolerance, table) for obj in objects
+                            if isinstance(obj, Body)]
+        sheets = [(obj, tessellate_sheet(obj.shape, self.tolerance, obj.name),
+                   table.add(obj, len(obj.shape.faces()))) for obj in objects
+                  if isinstance(obj, Sheet)]
         leaf_object = _leaf_owner(self.enclosure, objects, table)
         air = enclosure
         if object_manifolds:
@@ -75,6 +85,13 @@ class Environment:
         if len(triangles) == 0:
             raise SceneError(f"scene {self.name!r}: the objects fill the whole enclosure, so there "
                              "is no air left; make the enclosure larger or the objects smaller")
+        sheet = np.zeros(len(triangles), bool)
+        for obj, (v, t, f), start in sheets:
+            _check_in_air(obj, v, t, vertices, triangles, self.name)
+            triangles = np.concatenate([triangles, t + len(vertices)])
+            vertices = np.concatenate([vertices, v])
+            face = np.concatenate([face, f + start])
+            sheet = np.concatenate([sheet, np.ones(len(t), bool)])
         # zero-area slivers along coplanar contacts are kept: dropping them would open the
         # surface; make_patches folds them into the planar region they lie in.
         materials: list[Material] = []
@@ -114,7 +131,20 @@ class Environment:
                      triangle_material=triangle_material, triangle_face=face,
                      face_solid=face_leaf, solid_names=tuple(l.name for l in table.leaves),
                      materials=tuple(materials), camera=camera, tolerance=float(self.tolerance),
-                     source=source, parameters=dict(self.parameters))
+                     source=source, parameters=dict(self.parameters), triangle_sheet=sheet)
+
+
+def _check_in_air(sheet: Sheet, v, t, air_vertices, air_triangles, scene: str) -> None:
+    """Every facet centre of the sheet strictly inside the air, no corner outside it."""
+    # the air's triangles face into the air: reversed, they face out of it (winding +1 inside)
+    centres = winding_numbers(v[t].mean(axis=1), air_vertices, air_triangles[:, ::-1])
+    corners = winding_numbers(v, air_vertices, air_triangles[:, ::-1])
+    bad = np.flatnonzero(centres < 0.75)
+    if len(bad) or corners.min() < 0.25:
+        where = v[t[bad[0]]].mean(axis=0) if len(bad) else v[np.argmin(corners)]
+        raise SceneError(f"scene {scene!r}: sheet {sheet.name!r} is not in the air: near "
+                         f"{np.round(where, 6).tolist()} it lies inside a body, outside the room "
+                         "or on a surface; move it into the open space of the room")
 
 
 def _leaf_owner(enclosure: Body, objects: Sequence[Body], table: FaceTable) -> np.ndarray:

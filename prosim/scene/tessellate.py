@@ -48,8 +48,18 @@ def tessellate(shape, tolerance: float, name: str):
     return _occt_facets(shape, faces, tolerance, name)
 
 
-def _occt_facets(shape, faces, tolerance, name):
-    """OpenCASCADE's BRepMesh at linear deflection ``tolerance``."""
+def tessellate_sheet(shape, tolerance: float, name: str):
+    """Triangulate an open build123d surface (a sheet) by OpenCASCADE, as :func:`tessellate`
+    does a solid; the result may have open edges but must be manifold and consistently
+    oriented. Returns (vertices, triangles, face) as :func:`tessellate` does."""
+    if getattr(shape, "wrapped", None) is None or not shape.faces():
+        raise SceneError(f"sheet {name!r} is empty; give it a build123d Face or Shell")
+    return _occt_facets(shape, shape.faces(), tolerance, name, check=check_sheet)
+
+
+def _occt_facets(shape, faces, tolerance, name, check=None):
+    """OpenCASCADE's BRepMesh at linear deflection ``tolerance``; ``check`` (default
+    :func:`check_watertight`) validates the result."""
     from OCP.BRep import BRep_Tool
     from OCP.TopAbs import TopAbs_Orientation
     from OCP.TopLoc import TopLoc_Location
@@ -78,7 +88,7 @@ def _occt_facets(shape, faces, tolerance, name):
     vertices, inverse = merge_close_points(np.array(points))
     vertices, triangles, face_of = _drop_collapsed(vertices, inverse[np.array(triangles)],
                                                    np.array(face_of))
-    check_watertight(vertices, triangles, name)
+    (check or check_watertight)(vertices, triangles, name)
     return vertices, triangles, face_of
 
 
@@ -89,18 +99,37 @@ def _drop_collapsed(vertices, triangles, face_of):
     return vertices, triangles[ok], face_of[ok]
 
 
-def check_watertight(vertices, triangles, name: str) -> None:
-    """Raise SceneError if some edge is not shared by exactly two oppositely oriented triangles."""
-    if len(triangles) == 0:
-        raise SceneError(f"solid {name!r} has no area (all its faces are degenerate)")
+def _edge_counts(vertices, triangles):
+    """Every undirected edge: (edges (u, 2), use counts (u,), forward uses (u,), where(k))."""
     edges = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
     key = np.sort(edges, axis=1)
     uniq, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
     forward = np.bincount(inverse.ravel(), weights=edges[:, 0] < edges[:, 1], minlength=len(uniq))
+    return uniq, counts, forward, lambda k: np.round(vertices[uniq[k]].mean(axis=0), 6).tolist()
+
+
+def check_sheet(vertices, triangles, name: str) -> None:
+    """Raise SceneError if a sheet's edge joins more than two facets, or two facets that
+    face opposite ways (a sheet may be open)."""
+    if len(triangles) == 0:
+        raise SceneError(f"sheet {name!r} has no area (all its faces are degenerate)")
+    uniq, counts, forward, where = _edge_counts(vertices, triangles)
+    bad = (counts > 2) | ((counts == 2) & (forward != 1))
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise SceneError(f"sheet {name!r}: {int(bad.sum())} edges join more than two faces or "
+                         f"faces turned opposite ways, e.g. at {where(k)}; make each surface "
+                         "its own Sheet, with its faces oriented alike")
+
+
+def check_watertight(vertices, triangles, name: str) -> None:
+    """Raise SceneError if some edge is not shared by exactly two oppositely oriented triangles."""
+    if len(triangles) == 0:
+        raise SceneError(f"solid {name!r} has no area (all its faces are degenerate)")
+    uniq, counts, forward, where = _edge_counts(vertices, triangles)
     open_ = counts == 1
     nonmanifold = counts > 2
     flipped = (counts == 2) & (forward != 1)
-    where = lambda k: np.round(vertices[uniq[k]].mean(axis=0), 6).tolist()
     if open_.any():
         k = int(np.flatnonzero(open_)[0])
         raise SceneError(f"solid {name!r} is not closed: {int(open_.sum())} open edges, e.g. at "

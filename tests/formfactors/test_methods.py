@@ -126,7 +126,8 @@ def test_raycast_sees_partial_occlusion_and_converges_at_the_declared_rate():
 
 @pytest.mark.parametrize("name", ALL)
 def test_transmission_factors_look_through_the_hollow_pyramid(name):
-    patches = make_patches(load_scene("hollow_pyramid"), max_edge=0.3)
+    # the pyramid as a solid shell: back factors are looked up behind its outer faces
+    patches = make_patches(load_scene("hollow_pyramid", wall=0.02), max_edge=0.3)
     names = [m.name for m in patches.materials]
     glass = np.flatnonzero(patches.material == names.index("frosted glass"))
     lamp = patches.material == names.index("lamp")
@@ -141,7 +142,7 @@ def test_transmission_factors_look_through_the_hollow_pyramid(name):
 
 
 def test_back_factors_are_computed_for_transmitting_patches_only():
-    patches = make_patches(load_scene("hollow_pyramid"), max_edge=0.5)
+    patches = make_patches(load_scene("hollow_pyramid", wall=0.02), max_edge=0.5)
     F = form_factors(patches, "hemicube", resolution=16)
     transmits = patches.transmittance.max(axis=1) > 0
     assert F.back is not None

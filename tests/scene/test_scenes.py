@@ -14,7 +14,9 @@ def test_scene_loads_meshes_and_is_closed(name):
     scene = load_scene(name)
     patches = make_patches(scene)
     patches.check_closed()
-    assert patches.areas.sum() == pytest.approx(scene.triangle_areas.sum(), rel=1e-9)
+    # a sheet's facets become two patches each, one per side
+    sheet = scene.triangle_areas[scene.triangle_sheet].sum()
+    assert patches.areas.sum() == pytest.approx(scene.triangle_areas.sum() + sheet, rel=1e-9)
     assert any(m.is_emitter for m in patches.materials)
     q = patches.quality()
     assert q["max_quad_aspect"] <= 4.0
@@ -44,7 +46,8 @@ def test_furnace_is_one_material_everywhere():
 
 
 def test_hollow_pyramid_cavity_is_a_separate_closed_air_pocket():
-    patches = make_patches(load_scene("hollow_pyramid"))
+    patches = make_patches(load_scene("hollow_pyramid", wall=0.02))
+    assert np.all(patches.twin == -1)
     glass = patches.material == [m.name for m in patches.materials].index("frosted glass")
     # inner and outer walls: normals pointing both up-and-out and up-and-in / down
     up = patches.normals[glass, 2]

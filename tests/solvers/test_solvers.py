@@ -147,8 +147,9 @@ def test_shooting_and_gathering_agree_on_reciprocal_factors_with_occlusion():
     assert np.allclose(shooting, reference, rtol=1e-6, atol=1e-9)
 
 
-def test_transmission_through_the_hollow_pyramid_lights_the_room():
-    patches = prosim.make_patches(prosim.load_scene("hollow_pyramid"), max_edge=0.4)
+@pytest.mark.parametrize("wall", [0.0, 0.02])     # a thin sheet, a solid shell
+def test_transmission_through_the_hollow_pyramid_lights_the_room(wall):
+    patches = prosim.make_patches(prosim.load_scene("hollow_pyramid", wall=wall), max_edge=0.4)
     F = prosim.form_factors(patches, "raycast", samples=4)  # reciprocal: shooting agrees
     names = [m.name for m in patches.materials]
     walls = patches.material == names.index("walls")
@@ -160,6 +161,51 @@ def test_transmission_through_the_hollow_pyramid_lights_the_room():
     # without the back factors the room would stay dark: and the solver says what is missing
     with pytest.raises(SolverError, match="back"):
         solve(patches, prosim.form_factors(patches, "hemicube", resolution=16, back=False))
+
+
+def partitioned_room(rho=0.3, tau=0.4):
+    """A 2 x 2 x 2 box split in two by a sheet at x = 0; everything emits, and every patch
+    keeps rho + tau = 0.7 of what arrives at it (the sheet: rho on one side, tau through)."""
+    import build123d as bd
+    from prosim.scene import Body, Environment, Sheet
+
+    walls = Material("walls", reflectance=(0.7, 0.6, 0.5), emission=(1, 1, 1))
+    sheet = Material("sheet", reflectance=(rho, rho - 0.1, rho - 0.2), transmittance=(tau,) * 3,
+                     emission=(1, 1, 1))
+    pane = bd.Face(bd.Wire.make_polygon([(0, -1, 0), (0, 1, 0), (0, 1, 2), (0, -1, 2)], close=True))
+    scene = Environment(enclosure=Body(bd.Pos(0, 0, 1) * bd.Box(2, 2, 2), walls, "room"),
+                        objects=[Sheet(pane, sheet, "partition")], name="partitioned").build()
+    return prosim.make_patches(scene, max_edge=0.5)     # x = 0 is a grid line of the walls
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_furnace_with_transmission_through_a_sheet(name):
+    # each half is closed and convex: exact factors see the other half not at all, and every
+    # patch's irradiance is B, so B = E / (1 - (rho + tau)) = E / 0.3 ... 0.5 in every band
+    patches = partitioned_room()
+    F = prosim.form_factors(patches, "raycast", samples=4)
+    assert np.abs(F.matrix.sum(axis=1) - 1).max() < 1e-10
+    B = solve(patches, F, name, tol=1e-10, max_steps=200_000).radiosity
+    exact = 1 / (1 - np.array([0.7, 0.6, 0.5]))
+    assert np.abs(B / exact - 1).max() < (1e-9 if name == "direct" else 1e-8)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_energy_balance_with_transmission(name):
+    # emitted = absorbed + what leaves through rows that sum below 1 (sampled visibility):
+    # an identity for reciprocal factors, whatever their accuracy; it fails if transmission
+    # loses or makes light (T = F of the other side: what arrives at one side leaves the other)
+    patches = prosim.make_patches(prosim.load_scene("hollow_pyramid"), max_edge=0.4)
+    F = prosim.form_factors(patches, "raycast", samples=4)
+    B = solve(patches, F, name, tol=1e-12, max_steps=1_000_000).radiosity
+    arriving = F.matrix @ B                                              # (n, 3)
+    a = patches.areas[:, None]
+    kept = patches.reflectance + patches.transmittance
+    absorbed = (a * (1 - kept) * arriving).sum(axis=0)
+    escaped = (a * B * (1 - F.matrix.sum(axis=1))[:, None]).sum(axis=0)
+    emitted = (a * patches.emission).sum(axis=0)
+    assert np.allclose(absorbed + escaped, emitted, rtol=1e-9)
+    assert absorbed.min() > 0.9 * emitted.min()
 
 
 def test_bad_input_is_named_before_any_work(tmp_path):
@@ -219,3 +265,15 @@ def test_reflectance_plus_transmittance_near_one_stays_finite_and_honest():
     # an iterative solver says how long it would take instead of stopping early
     with pytest.raises(SolverError, match="would need about"):
         solve(glassy, F, "jacobi", tol=1e-12, max_steps=50)
+
+
+def test_progressive_without_a_matrix_sends_light_through_sheets():
+    from prosim.formfactors import get_method
+
+    patches = prosim.make_patches(prosim.load_scene("hollow_pyramid"), max_edge=0.5)
+    method = get_method("raycast", samples=4)
+    reference = solve(patches, method.matrix(patches), "direct").radiosity
+    # each row once (the back rows of the sheet's sides are their twins' rows)
+    shooting = solve(patches, None, "progressive", method=method, tol=1e-9, max_steps=100_000,
+                     cached_rows=patches.n)
+    assert np.allclose(shooting.radiosity, reference, rtol=1e-7, atol=1e-10)
