@@ -4,6 +4,8 @@
 """
 from __future__ import annotations
 
+import dataclasses
+
 from ..records import FormFactors, Patches, Solution
 from ..registry import instantiate
 from .base import Problem, Solver, SolverError, make_problem, run
@@ -16,7 +18,9 @@ from .southwell import Southwell
 
 SOLVERS: dict[str, type[Solver]] = {cls.name: cls for cls in (
     Jacobi, GaussSeidel, Southwell, ProgressiveRefinement, Direct, ConjugateGradient)}
-DIRECT_LIMIT = 4000          # patches: above this, LU's n^3 loses to iterating
+DIRECT_LIMIT = 2000          # patches: LU is exact and under a second here; above, n^3 loses
+SLOW_BOUND = 0.95            # spectral bound above which Jacobi's steps (ln tol / ln bound)
+                             # lose to conjugate gradients' (about the square root of that)
 
 
 def get_solver(solver: str | Solver = "gauss_seidel", **knobs) -> Solver:
@@ -36,8 +40,8 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
         The matrix (and back factors where patches transmit). Progressive refinement can
         work without it, asking ``method`` (a form-factor method) for rows.
     solver : str
-        A name in ``SOLVERS``, or "auto": direct up to DIRECT_LIMIT patches with a matrix,
-        Gauss-Seidel above, progressive refinement without a matrix.
+        A name in ``SOLVERS``, or "auto" (see :func:`choose`; the reason is recorded in the
+        solution's ``parameters["auto"]``).
     tol : float
         Relative residual to reach: max over bands of sum |E + K B - B| / sum E.
     keep_states : bool
@@ -47,14 +51,52 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
         from ..formfactors import get_method
         method = get_method(method)
     problem = make_problem(patches, form_factors, method)
+    why = None
     if solver == "auto":
-        solver = "progressive" if problem.matrix is None else \
-            "direct" if problem.n <= DIRECT_LIMIT else "gauss_seidel"
+        solver, auto_knobs, why = choose(problem)
+        knobs = {**auto_knobs, **knobs}
     chosen = get_solver(solver, **knobs)
     if chosen.needs_matrix and problem.matrix is None:
         raise SolverError(f"solver {chosen.name!r} needs the form-factor matrix; pass "
                           "form_factors=prosim.form_factors(patches, ...), or use 'progressive'")
-    return run(chosen, problem, tol, max_steps, progress, keep_states)
+    solution = run(chosen, problem, tol, max_steps, progress, keep_states)
+    if why is None:
+        return solution
+    return dataclasses.replace(solution, parameters={**solution.parameters, "auto": why})
 
 
-__all__ = ["solve", "get_solver", "SOLVERS", "Solver", "SolverError", "Problem", "Solution"]
+def choose(problem: Problem, free_bytes: int | None = None) -> tuple[str, dict, str]:
+    """What ``solver="auto"`` runs on ``problem``: (solver name, knobs, the reason).
+
+    By memory first, then size, then how slowly the system converges (measured on
+    ``prosim bench solvers``: one Jacobi step is one matrix product at BLAS speed, which beats
+    a Gauss-Seidel sweep's n sequential rows, so Jacobi wins for all but slow systems):
+
+    - no stored matrix: ``progressive``, asking the form-factor method for rows;
+    - up to DIRECT_LIMIT patches, if LU's n x n copy fits: ``direct`` (exact);
+    - if a device copy of F (and T) fits: ``jacobi``, or ``cg`` when the spectral bound of
+      K is above SLOW_BOUND;
+    - otherwise ``progressive`` reading the stored rows in numpy (no copy at all).
+
+    ``free_bytes``: the memory to plan with (default: what the machine has available now).
+    """
+    if problem.matrix is None:
+        return "progressive", {}, "no stored matrix: shooting asks the method for rows"
+    if free_bytes is None:
+        import psutil
+        free_bytes = psutil.virtual_memory().available
+    n = problem.n
+    copy = 8 * n * n * (1 if problem.back is None else 2)
+    need = f"{copy / 2 ** 20:.0f} MiB for a copy of the matrix, {free_bytes / 2 ** 20:.0f} MiB free"
+    if n <= DIRECT_LIMIT and 8 * n * n < 0.8 * free_bytes:
+        return "direct", {}, f"{n} patches <= {DIRECT_LIMIT}: LU, exact ({need})"
+    if copy < 0.8 * free_bytes:
+        bound = problem.spectral_bound()
+        if bound > SLOW_BOUND:
+            return "cg", {}, f"slow convergence (spectral bound {bound:.4f} > {SLOW_BOUND}) ({need})"
+        return "jacobi", {}, f"{n} patches, spectral bound {bound:.3f} ({need})"
+    return "progressive", {"device": False}, f"memory is short ({need}): shooting from the " \
+        "stored rows, no copy"
+
+
+__all__ = ["solve", "choose", "get_solver", "SOLVERS", "Solver", "SolverError", "Problem", "Solution"]

@@ -8,6 +8,7 @@ sqrt(condition) steps. Patches with rho = 0 are solved outright (B = E) and remo
 Where the factors are not reciprocal (a hemicube's, or any with transmission) the system is
 not symmetric: ``cg`` says so and BiCGSTAB (``nonsymmetric="bicgstab"``) is used instead,
 or ``nonsymmetric="symmetrise"`` averages A F with its transpose first (a repair, recorded).
+All three bands iterate together, as the columns of (n, 3) arrays, in compiled jax steps.
 
 Parameters
 ----------
@@ -23,6 +24,7 @@ from typing import ClassVar
 import numpy as np
 
 from .base import Solver, SolverError
+from .kernels import call, device_arrays, residual
 
 CHOICES = ("bicgstab", "symmetrise", "error")
 
@@ -50,88 +52,17 @@ class ConjugateGradient(Solver):
                               "use nonsymmetric='bicgstab' or 'symmetrise'")
         mode = "cg" if symmetric else ("cg" if self.nonsymmetric == "symmetrise" and not transmits
                                        else "bicgstab")
+        device = device_arrays(problem)
+        symmetrise = {"symmetrise": self.nonsymmetric == "symmetrise"} if mode == "cg" else {}
         b = problem.emission.copy()
-        return {"radiosity": b, "residual": problem.residual(b), "mode": mode,
-                "asymmetry": asymmetry, "x": [None, None, None]}
+        return {"radiosity": b, "residual": residual(problem, b), "mode": mode,
+                "asymmetry": asymmetry, "device": device, "symmetrise": symmetrise,
+                "krylov": call(f"{mode}_start", device, **symmetrise)}
 
     def step(self, problem, state):
-        """One iteration of the Krylov method in every band."""
-        b = state["radiosity"].copy()
-        xs = list(state["x"])
-        for band in range(3):
-            xs[band] = self._iterate(problem, band, state["mode"], xs[band])
-            b[:, band] = xs[band]["x"]
-        return {**state, "radiosity": b, "residual": problem.residual(b), "x": xs}
-
-    def _iterate(self, problem, band, mode, s):
-        """One iteration in one band; the matrices are applied, never formed (memory n^2)."""
-        rho = problem.reflectance[:, band]
-        tau = problem.transmittance[:, band]
-        e = problem.emission[:, band]
-        f, t, a = problem.matrix, problem.back, problem.areas
-        if s is None:
-            if mode == "cg":
-                live = rho > 0
-                symmetrise = self.nonsymmetric == "symmetrise"
-
-                def exchange(x_full):      # (A F) x, or its symmetric part
-                    out = a * (f @ x_full)
-                    return (out + f.T @ (a * x_full)) / 2 if symmetrise else out
-
-                def apply(x):              # (diag(A / rho) - A F) restricted to live patches
-                    full = np.zeros(problem.n)
-                    full[live] = x
-                    return a[live] / rho[live] * x - exchange(full)[live]
-
-                # unknowns: patches that reflect; the others are B = E (a known right side)
-                known = np.where(live, 0.0, e)
-                rhs = a[live] / rho[live] * e[live] + exchange(known)[live]
-                x = e[live].copy()
-                r = rhs - apply(x)
-                s = {"mode": mode, "apply": apply, "live": live, "r": r, "p": r.copy(), "xl": x,
-                     "rr": float(r @ r), "e": e, "x": e.copy()}
-            else:
-                def apply(x):              # (I - rho F - tau T) x
-                    out = x - rho * (f @ x)
-                    return out - tau * (t @ x) if t is not None else out
-
-                x = e.copy()
-                r = e - apply(x)
-                s = {"mode": mode, "apply": apply, "x": x, "r": r, "rhat": r.copy(),
-                     "p": np.zeros_like(r), "v": np.zeros_like(r), "rho": 1.0, "alpha": 1.0,
-                     "omega": 1.0}
-            return s
-        s = dict(s)
-        if s["mode"] == "cg":
-            if s["rr"] == 0:
-                return s
-            q = s["apply"](s["p"])
-            alpha = s["rr"] / float(s["p"] @ q)
-            s["xl"] = s["xl"] + alpha * s["p"]
-            s["r"] = s["r"] - alpha * q
-            rr = float(s["r"] @ s["r"])
-            s["p"] = s["r"] + rr / s["rr"] * s["p"]
-            s["rr"] = rr
-            x = s["e"].copy()
-            x[s["live"]] = s["xl"]
-            s["x"] = x
-            return s
-        # BiCGSTAB (van der Vorst 1992)
-        rho_new = float(s["rhat"] @ s["r"])
-        if rho_new == 0:
-            return s
-        beta = rho_new / s["rho"] * s["alpha"] / s["omega"]
-        s["p"] = s["r"] + beta * (s["p"] - s["omega"] * s["v"])
-        s["v"] = s["apply"](s["p"])
-        s["alpha"] = rho_new / float(s["rhat"] @ s["v"])
-        h = s["r"] - s["alpha"] * s["v"]
-        tv = s["apply"](h)
-        tt = float(tv @ tv)
-        s["omega"] = float(tv @ h) / tt if tt > 0 else 0.0
-        s["x"] = s["x"] + s["alpha"] * s["p"] + s["omega"] * h
-        s["r"] = h - s["omega"] * tv
-        s["rho"] = rho_new
-        return s
+        """One iteration of the Krylov method, every band at once (compiled with jax)."""
+        krylov, b, r = call(state["mode"], state["device"], state["krylov"], **state["symmetrise"])
+        return {**state, "radiosity": np.asarray(b), "residual": np.asarray(r), "krylov": krylov}
 
     def steps_needed(self, problem, tol):
         return 1.0  # Krylov methods: a few dozen steps at most for these well-conditioned systems

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from .base import Solver
-from .kernels import SweepSolver, gauss_seidel_step
+from .kernels import SweepSolver
 
 
 @dataclass(frozen=True)
@@ -18,5 +18,5 @@ class GaussSeidel(SweepSolver, Solver):
     name: ClassVar[str] = "gauss_seidel"
     kind: ClassVar[str] = "gathering"
 
-    sweep = staticmethod(gauss_seidel_step)
+    kernel: ClassVar[str] = "gauss_seidel"
     rate: ClassVar[float] = 2.0

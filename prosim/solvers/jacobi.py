@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from .base import Solver
-from .kernels import SweepSolver, jacobi_step
+from .kernels import SweepSolver
 
 
 @dataclass(frozen=True)
@@ -18,5 +18,5 @@ class Jacobi(SweepSolver, Solver):
     name: ClassVar[str] = "jacobi"
     kind: ClassVar[str] = "gathering"
 
-    sweep = staticmethod(jacobi_step)
+    kernel: ClassVar[str] = "jacobi"
     rate: ClassVar[float] = 1.0

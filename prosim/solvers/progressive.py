@@ -4,8 +4,10 @@ Shooting instead of gathering: each step takes the patch with the most unshot po
 (A_i dB_i), asks the form-factor method for that one row F_i*, and sends the power out:
 every patch j receives rho_j F_ji dB_i = rho_j (A_i / A_j) F_ij dB_i (reciprocity), plus
 tau_j T_ji dB_i through transmitting patches. No matrix is stored: memory stays O(n) with a
-method that gives rows (a 20 000-patch scene is fine). Intermediate images add the ambient
-term (Cohen 1988): the unshot power spread uniformly, reflected by the average reflectance.
+method that gives rows (a 20 000-patch scene is fine). With a stored matrix the shots of a
+step run in one compiled jax loop; rows on demand are shot in numpy as they come.
+Intermediate images add the ambient term (Cohen 1988): the unshot power spread uniformly,
+reflected by the average reflectance.
 
 Parameters
 ----------
@@ -16,6 +18,9 @@ cached_rows : int, default 256
     0 recomputes every row.
 ambient : bool, default True
     Whether ``display`` radiosities (``state["display"]``) include the ambient term.
+device : bool, default True
+    With a stored matrix, shoot in a compiled jax loop on a device copy of it; False reads
+    the rows from the stored matrix in numpy, with no copy (when memory is short).
 
 The ``residual`` it records is the unshot radiosity, sum |dB| / sum E.
 """
@@ -29,6 +34,7 @@ from typing import ClassVar
 import numpy as np
 
 from .base import Solver, SolverError
+from .kernels import call, device_arrays
 
 
 @dataclass(frozen=True)
@@ -36,6 +42,7 @@ class ProgressiveRefinement(Solver):
     shots_per_step: int = 1
     ambient: bool = True
     cached_rows: int = 256
+    device: bool = True
 
     name: ClassVar[str] = "progressive"
     kind: ClassVar[str] = "shooting"
@@ -48,6 +55,9 @@ class ProgressiveRefinement(Solver):
     def init(self, problem):
         b = problem.emission.copy()
         state = {"radiosity": b, "residual": b.copy(), "shots": 0}
+        if problem.matrix is not None and self.device:   # the shots of a step: one compiled loop
+            state["device"] = device_arrays(problem, ("f", "tt"))
+            return self._with_display(problem, state)
         transmits = np.flatnonzero(problem.transmittance.max(axis=1) > 0)
         if len(transmits) and problem.back is None:
             if problem.method is None:
@@ -74,6 +84,13 @@ class ProgressiveRefinement(Solver):
         return row
 
     def step(self, problem, state):
+        if "device" in state:
+            b, unshot = call("shoot", state["device"], state["radiosity"], state["residual"],
+                             self.shots_per_step)
+            new = {**state, "radiosity": np.asarray(b), "residual": np.asarray(unshot),
+                   "shots": state["shots"] + self.shots_per_step}
+            return self._with_display(problem, new)
+        # rows one at a time (on demand, or from the stored matrix): the same shots in numpy
         b, unshot = state["radiosity"].copy(), state["residual"].copy()
         areas, rho, tau = problem.areas, problem.reflectance, problem.transmittance
         for _ in range(self.shots_per_step):

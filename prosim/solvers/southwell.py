@@ -3,7 +3,8 @@
 Gathering done greedily: each step sets one patch's residual to zero (B_i += r_i) and adds
 its effect to every other residual (r_j += K_ji r_i). A step costs O(n), a sweep's worth of
 steps what a Gauss-Seidel sweep costs; it is the gathering twin of progressive refinement.
-It keeps a transposed copy of F (its columns contiguous): twice the matrix memory.
+It keeps a transposed copy of F (its columns contiguous): twice the matrix memory. The
+relaxations of a step run in one compiled jax loop.
 
 Parameters
 ----------
@@ -19,7 +20,7 @@ from typing import ClassVar
 import numpy as np
 
 from .base import Solver, SolverError
-from .kernels import residual
+from .kernels import call, device_arrays, residual
 
 
 @dataclass(frozen=True)
@@ -35,25 +36,14 @@ class Southwell(Solver):
 
     def init(self, problem):
         b = problem.emission.copy()
-        # the columns of F (and T) are what a relaxation spreads: keep them contiguous
-        columns = np.ascontiguousarray(problem.matrix.T)
-        back = None if problem.back is None else np.ascontiguousarray(problem.back.T)
-        return {"radiosity": b, "residual": residual(problem, b), "columns": columns,
-                "back_columns": back}
+        # the columns of F (and T) are what a relaxation spreads: kept contiguous (F^T)
+        return {"radiosity": b, "residual": residual(problem, b),
+                "device": device_arrays(problem, ("ft", "tt"))}
 
     def step(self, problem, state):
-        b, r = state["radiosity"].copy(), state["residual"].copy()
-        areas, f, t = problem.areas, state["columns"], state["back_columns"]
-        rho, tau = problem.reflectance, problem.transmittance
-        for _ in range(self.per_step or problem.n):
-            i = int(np.argmax(areas * np.abs(r).sum(axis=1)))
-            delta = r[i].copy()
-            b[i] += delta
-            r += rho * f[i][:, None] * delta        # r_j += K_ji delta, every band
-            if t is not None:
-                r += tau * t[i][:, None] * delta
-            r[i] = 0.0
-        return {**state, "radiosity": b, "residual": r}
+        b, r = call("southwell", state["device"], state["radiosity"], state["residual"],
+                    self.per_step or problem.n)
+        return {**state, "radiosity": np.asarray(b), "residual": np.asarray(r)}
 
     def steps_needed(self, problem, tol):
         bound = problem.spectral_bound()

@@ -99,6 +99,9 @@ def test_every_solver_agrees_with_direct(problem):
             continue
         B = solve(patches, F, name, tol=1e-10, max_steps=100_000).radiosity
         assert np.allclose(B, reference, rtol=1e-7, atol=1e-9), name
+    # shooting from the stored rows in numpy (no device copy) is the same arithmetic
+    B = solve(patches, F, "progressive", tol=1e-10, max_steps=100_000, device=False).radiosity
+    assert np.allclose(B, reference, rtol=1e-7, atol=1e-9)
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -197,7 +200,8 @@ def test_energy_balance_with_transmission(name):
     # loses or makes light (T = F of the other side: what arrives at one side leaves the other)
     patches = prosim.make_patches(prosim.load_scene("hollow_pyramid"), max_edge=0.4)
     F = prosim.form_factors(patches, "raycast", samples=4)
-    B = solve(patches, F, name, tol=1e-12, max_steps=1_000_000).radiosity
+    knobs = {"shots_per_step": 100} if name == "progressive" else {}
+    B = solve(patches, F, name, tol=1e-12, max_steps=1_000_000, **knobs).radiosity
     arriving = F.matrix @ B                                              # (n, 3)
     a = patches.areas[:, None]
     kept = patches.reflectance + patches.transmittance
@@ -277,3 +281,38 @@ def test_progressive_without_a_matrix_sends_light_through_sheets():
     shooting = solve(patches, None, "progressive", method=method, tol=1e-9, max_steps=100_000,
                      cached_rows=patches.n)
     assert np.allclose(shooting.radiosity, reference, rtol=1e-7, atol=1e-10)
+
+
+def _random_factors(n, rho, seed=0):
+    rng = np.random.default_rng(seed)
+    areas = rng.uniform(0.5, 1.5, n)
+    exchange = rng.uniform(0, 1, (n, n))
+    exchange = (exchange + exchange.T) / 2
+    np.fill_diagonal(exchange, 0)
+    F = exchange / areas[:, None]
+    F /= F.sum(axis=1).max()
+    emission = np.zeros((n, 3))
+    emission[0] = 1
+    patches = _patches_for(areas, np.full((n, 3), rho), emission)
+    return patches, FormFactors(F, patches.areas, "random")
+
+
+def test_auto_picks_by_memory_size_and_convergence():
+    from prosim.solvers import DIRECT_LIMIT, choose
+    from prosim.solvers.base import make_problem
+
+    patches, F = furnace(0.5)
+    solution = solve(patches, F, "auto")
+    assert solution.solver == "direct" and "exact" in solution.parameters["auto"]
+    assert solve(patches, None, "auto", method="analytic").solver == "progressive"
+
+    n = DIRECT_LIMIT + 1
+    plenty = 10 * 8 * n * n
+    fast = make_problem(*_random_factors(n, 0.5))
+    slow = make_problem(*_random_factors(n, 0.99))
+    assert choose(fast, plenty)[0] == "jacobi"
+    assert choose(slow, plenty)[0] == "cg"            # spectral bound 0.99 > SLOW_BOUND
+    name, knobs, why = choose(fast, 8 * n * n)          # no room for a copy of F
+    assert name == "progressive" and knobs == {"device": False} and "memory" in why
+    small = make_problem(patches, F)
+    assert choose(small, 8 * patches.n ** 2)[0] != "direct"   # no room for LU's copy either
