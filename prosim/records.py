@@ -170,6 +170,12 @@ class Patches:
                             ("source_face", np.int64), ("region", np.int64), ("twin", np.int64)):
             object.__setattr__(self, name, _frozen(getattr(self, name), dtype))
         object.__setattr__(self, "materials", tuple(self.materials))
+        sides = np.flatnonzero(self.twin >= 0)
+        if len(self.twin) != len(self.corners) or (len(sides) and (
+                self.twin.max() >= len(self.corners) or np.any(self.twin[self.twin[sides]] != sides)
+                or np.any(self.twin[sides] == sides))):
+            raise MeshError("patches: twin must pair each side of a sheet with another patch "
+                            "whose twin it is (-1 for patches that are not sheet sides)")
 
     # ---- construction -------------------------------------------------------------
     @classmethod

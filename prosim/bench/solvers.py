@@ -67,7 +67,9 @@ def _in_child(target, *args):
     and each run's peak is its own."""
     import multiprocessing
 
-    os.environ.setdefault("MALLOC_MMAP_THRESHOLD_", str(1 << 16))
+    # 4 MiB: n x n matrices above it, the (n, 3) temporaries of a step below (mapping those
+    # anew at every step would slow the kernels)
+    os.environ.setdefault("MALLOC_MMAP_THRESHOLD_", str(1 << 22))
     child = multiprocessing.get_context("spawn").Process(target=target, args=args)
     child.start()
     child.join()
@@ -163,4 +165,8 @@ def _warm_up(patches, F, name, knobs):
     from ..solvers.base import make_problem
     if name != "direct":
         problem, solver = make_problem(patches, F), get_solver(name, **knobs)
-        solver.step(problem, solver.init(problem))
+        state = solver.step(problem, solver.init(problem))
+        # free its device copy of F now (jax frees buffers asynchronously otherwise, and the
+        # solve timed next would reuse the memory and show no copy)
+        for array in state.get("device", {}).get("arrays", {}).values():
+            array.delete()

@@ -35,6 +35,23 @@ def test_furnace_gives_e_over_one_minus_rho(name, rho):
     assert len(solution.history["residual"]) == solution.steps + 1
 
 
+@pytest.mark.parametrize("name", ALL)
+def test_furnace_near_rho_one_converges_within_the_announced_steps(name):
+    # rho = 0.999: every solver still gets B = E / (1 - rho), in about as many steps as it
+    # announced beforehand (progressive shoots a round of the 24 patches a step)
+    patches, F = furnace(0.999)
+    knobs = {"shots_per_step": patches.n} if name == "progressive" else {}
+    tol = 1e-9
+    solution = solve(patches, F, name, tol=tol, max_steps=100_000, **knobs)
+    exact = np.array([1, 2, 3]) / (1 - np.array([0.999, 0.8991, 0.4995]))
+    bound = 1e-9 if name == "direct" else 2 * tol / (1 - 0.999)
+    assert solution.converged and np.abs(solution.radiosity / exact - 1).max() <= bound
+    if name not in ("direct", "cg"):      # Krylov steps do not follow ln tol / ln rho
+        from prosim.solvers.base import make_problem
+        announced = SOLVERS[name](**knobs).steps_needed(make_problem(patches, F), tol)
+        assert 0.3 * announced <= solution.steps <= 1.01 * announced + 2, (solution.steps, announced)
+
+
 def test_slow_convergence_is_announced_with_an_estimate():
     patches, F = furnace(0.999)
     with pytest.raises(SolverError, match=r"would need about .* steps"):
@@ -239,6 +256,10 @@ def test_solutions_save_and_load_with_their_patches(tmp_path):
     assert loaded.solver == "gauss_seidel" and loaded.steps == solution.steps
     assert np.array_equal(loaded.patches.corners, patches.corners)
     assert loaded.patches.materials == patches.materials
+    # a sheet's sides keep their pairing
+    sheets = partitioned_room()
+    solve(sheets, prosim.form_factors(sheets, "raycast", samples=1), "direct").save(tmp_path / "S")
+    assert np.array_equal(Solution.load(tmp_path / "S.npz").patches.twin, sheets.twin)
 
 
 def test_float32_factors_are_solved_in_float64_without_loss():
