@@ -36,4 +36,8 @@ def scene_summary(scene: Scene, patches: Patches) -> str:
     open_edges = len(patches.open_edges())
     lines.append("closed: yes (every patch edge is shared by exactly two patches)" if open_edges == 0
                  else f"closed: NO ({open_edges} open edges)")
+    sides = int((patches.twin >= 0).sum())
+    if sides:
+        lines.append(f"sheets: {sides // 2} facets of no thickness, two sides each ({sides} "
+                     "patches, each side its own radiosity)")
     return "\n".join(lines)
