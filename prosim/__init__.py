@@ -6,6 +6,8 @@ from .errors import MaterialError, MeshError, ProsimError, SceneError, SceneFile
 from .materials import Material
 from .patches import make_patches
 from .records import Camera, FormFactors, Patches, Scene, Solution
+# the function, not the subpackage, is ``prosim.render`` (pyvista is imported when it draws)
+from .render import render
 from .scene.loader import load_scene
 
 
@@ -26,7 +28,8 @@ def solve(patches, form_factors=None, solver="gauss_seidel", **kwargs):
     from .solvers import solve as run
     return run(patches, form_factors, solver, **kwargs)
 
+
 __version__ = "0.1.0"
-__all__ = ["load_scene", "make_patches", "form_factors", "view_factor", "solve", "Scene",
+__all__ = ["load_scene", "make_patches", "form_factors", "view_factor", "solve", "render", "Scene",
            "Patches", "FormFactors", "Solution", "Camera", "Material",
            "ProsimError", "SceneError", "SceneFileError", "MaterialError", "MeshError"]

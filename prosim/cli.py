@@ -78,6 +78,12 @@ def cmd_formfactors(args):
     print(f"wrote {out}")
 
 
+def cmd_run(args):
+    from .run import run
+    run(args.scene, args.out, method=args.method, solver=args.solver, patch_size=args.patch_size,
+        params=_params(args.param), knobs=_params(args.knob), force=args.force)
+
+
 def cmd_bench(args):
     from .bench import run
     run(args.what, quick=args.quick)
@@ -110,6 +116,18 @@ def main(argv=None):
     f.add_argument("-o", "--output", default="formfactors.npz")
     f.add_argument("--force", action="store_true", help="overwrite an existing output file")
     f.set_defaults(func=cmd_formfactors)
+    r = sub.add_parser("run", help="the whole job: mesh, form factors, solve, pictures, report")
+    r.add_argument("scene", nargs="?", default="room", help="scene name or .py/.toml file")
+    r.add_argument("--method", default="hemicube", help="form-factor method (registry name)")
+    r.add_argument("-k", "--knob", action="append", metavar="NAME=VALUE",
+                   help="method parameter (repeatable)")
+    r.add_argument("--solver", default="auto", help="solver name, or auto")
+    r.add_argument("--patch-size", type=float, default=None, help="target patch edge length")
+    r.add_argument("-p", "--param", action="append", metavar="NAME=VALUE",
+                   help="scene parameter (repeatable)")
+    r.add_argument("--out", default=None, help="output folder (default prosim-out/SCENE)")
+    r.add_argument("--force", action="store_true", help="overwrite an earlier run in --out")
+    r.set_defaults(func=cmd_run)
     b = sub.add_parser("bench", help="benchmarks that print figures")
     b.add_argument("what", choices=["scenes", "formfactors", "solvers"])
     b.add_argument("--quick", action="store_true", help="fewer repeats")

@@ -4,6 +4,7 @@ Shapes follow trimesh's docstring style: ``vertices : (v, 3) float``.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -148,6 +149,8 @@ class Patches:
         For a side of a thin two-sided sheet, the patch on its other side (same polygon,
         opposite normal); -1 for every other patch. Light arriving at one side is partly
         transmitted out of its twin.
+    camera : Camera or None
+        The scene's default view (renders use it when given no camera).
     """
 
     vertices: np.ndarray
@@ -161,6 +164,7 @@ class Patches:
     materials: tuple[Material, ...]
     name: str = "patches"
     twin: np.ndarray | None = None
+    camera: "Camera | None" = None
 
     def __post_init__(self):
         if self.twin is None:
@@ -602,7 +606,10 @@ class Solution:
                                              "steps": self.steps, "converged": self.converged,
                                              "seconds": self.seconds, "materials": materials,
                                              "name": None if self.patches is None else
-                                             self.patches.name}))
+                                             self.patches.name,
+                                             "camera": None if self.patches is None or
+                                             self.patches.camera is None else
+                                             dataclasses.asdict(self.patches.camera)}))
 
     @classmethod
     def load(cls, path) -> "Solution":
@@ -616,6 +623,8 @@ class Solution:
                                                materials, data["source_face"], data["region"],
                                                name=info["name"],
                                                twin=data["twin"] if "twin" in data.files else None)
+                if info.get("camera"):
+                    patches = dataclasses.replace(patches, camera=Camera(**info["camera"]))
             history = {k[len("history_"):]: data[k] for k in data.files if k.startswith("history_")}
             return cls(data["radiosity"], data["areas"], info["solver"], info["parameters"],
                        info["steps"], info["converged"], info["seconds"], history, (), patches)

@@ -19,6 +19,8 @@ import time
 
 import numpy as np
 
+from ..memory import peak, reset_peak
+
 CASES = {"room": (1.0, 0.14), "cornell_box": (0.04, 0.017)}
 QUICK_CASES = {"room": (1.0,), "cornell_box": (0.04,)}
 TOL = 1e-6
@@ -55,7 +57,7 @@ def _table(quick):
 
     from .. import form_factors, load_scene, make_patches
     from ..records import Solution
-    from ..solvers import SOLVERS, choose, solve
+    from ..solvers import SOLVERS, choose
     from ..solvers.base import make_problem
 
     cases = QUICK_CASES if quick else CASES
@@ -110,28 +112,11 @@ def _one_solver(case, name, knobs):
             array.delete()    # now: jax would free its copy of F later, inside the solve
         del problem, solver, state
     gc.collect()
-    before = _reset_peak()
+    before = reset_peak()
     start = time.perf_counter()
     solution = solve(patches, F, name, tol=TOL, max_steps=10_000_000, **knobs)
     seconds = time.perf_counter() - start
-    return dataclasses.replace(solution, patches=None), seconds, _status("VmHWM") - before
-
-
-def _status(field: str) -> int:
-    """A memory figure of this process from /proc/self/status, in bytes (Linux)."""
-    with open("/proc/self/status") as status:
-        for line in status:
-            if line.startswith(field + ":"):
-                return int(line.split()[1]) * 1024
-    raise RuntimeError(f"/proc/self/status has no {field}: the memory figures need Linux")
-
-
-def _reset_peak() -> int:
-    """Reset this process's high-water mark of resident memory to what it holds now (Linux:
-    clear_refs 5), and return that: imports that peaked and fell do not hide a solve's peak."""
-    with open("/proc/self/clear_refs", "w") as refs:
-        refs.write("5")
-    return _status("VmRSS")
+    return dataclasses.replace(solution, patches=None), seconds, peak() - before
 
 
 def _notes(name, solution, error, reciprocal):
@@ -161,17 +146,17 @@ def _matrix_free(quick):
     print(f"\n{scene_name}: {patches.n} patches (max_edge {h}); no matrix (it would take "
           f"{patches.n ** 2 * 8 / 2 ** 30:.1f} GiB): progressive, {shots} shots a step, "
           f"hemicube 32 rows on demand, to tol {tol:g}", flush=True)
-    before = _reset_peak()
+    before = reset_peak()
     start = time.perf_counter()
     solution = solve(patches, None, "progressive", method=get_method("hemicube", resolution=32),
                      tol=tol, max_steps=10_000_000, shots_per_step=shots)
     seconds = time.perf_counter() - start
-    peak = _status("VmHWM")
+    highest = peak()
     unshot = solution.history["unshot"] / solution.history["unshot"][0]
     t = solution.history["seconds"]
     marks = [f"{p:g}: {t[np.argmax(unshot <= p)]:.1f} s" for p in (0.5, 0.2, 0.1) if (unshot <= p).any()]
     print(f"  {solution.steps * shots} shots in {seconds:.1f} s "
           f"({seconds / (solution.steps * shots) * 1e3:.1f} ms a shot), process peak "
-          f"{peak / 2 ** 20:.0f} MiB ({before / 2 ** 20:.0f} MiB before the solve, with the "
+          f"{highest / 2 ** 20:.0f} MiB ({before / 2 ** 20:.0f} MiB before the solve, with the "
           f"patches and the libraries); unshot power {', '.join(marks)}; residual "
           f"{solution.history['residual'][-1]:.3f}", flush=True)

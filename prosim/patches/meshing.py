@@ -70,9 +70,9 @@ def make_patches(scene: Scene, max_edge: float | None = None, min_angle: float =
     air = _mesh_surface(_part(scene, ~scene.triangle_sheet), max_edge, min_angle, quads,
                         imprints=None if sheets is None else _open_edges(sheets))
     air.check_closed()
-    if sheets is None:
-        return air
-    return _with_sheets(air, _mesh_surface(sheets, max_edge, min_angle, quads))
+    patches = air if sheets is None else _with_sheets(air, _mesh_surface(sheets, max_edge,
+                                                                         min_angle, quads))
+    return dataclasses.replace(patches, camera=scene.camera)
 
 
 def _mesh_surface(scene: Scene, max_edge, min_angle, quads, imprints=None) -> Patches:

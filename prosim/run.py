@@ -1,0 +1,140 @@
+"""``prosim run``: the whole job on one scene, written to a folder with a short report.
+
+load -> mesh -> form factors -> solve -> render, each stage timed and its memory peak taken,
+with a progress display for the long ones. The folder gets:
+
+- ``solution.npz``: the radiosities with their patches (``Solution.load`` reads it back, and
+  any number of new views can be drawn from it without solving again);
+- ``gouraud.png`` (the scene's camera) and ``flat_wireframe.png`` (the patches the solver saw);
+- ``convergence.png``: residual and unshot power against time;
+- ``report.md``: the pictures, the patch count, what was run, and time and memory per stage.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ProsimError
+from .memory import peak, reset_peak
+
+OUTPUTS = ("solution.npz", "gouraud.png", "flat_wireframe.png", "convergence.png", "report.md")
+
+
+def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
+        patch_size: float | None = None, params=None, knobs=None, force: bool = False,
+        progress: bool = True, size=(800, 600)) -> dict:
+    """Run the pipeline on a scene and write the pictures and report into ``out``.
+
+    Parameters
+    ----------
+    scene_name : str or Path
+        A scene name (``prosim scenes``) or a .py / .toml file.
+    out : str or Path, optional
+        The folder to write; default ``prosim-out/<scene>``. A folder holding an earlier run's
+        files is an error unless ``force``.
+    method, solver : str
+        Form-factor method and solver names (``solver="auto"`` picks by size and memory).
+    patch_size : float, optional
+        Target patch edge length (default: the scene's, see ``make_patches``).
+    params, knobs : mapping, optional
+        Scene parameters; form-factor method parameters.
+
+    Returns
+    -------
+    dict
+        ``folder``, ``files`` (name -> Path), ``stages`` (name -> (seconds, peak bytes)),
+        ``solution``.
+    """
+    from . import form_factors, load_scene, make_patches, render, solve
+
+    out = Path(out) if out is not None else Path("prosim-out") / Path(str(scene_name)).stem
+    earlier = [name for name in OUTPUTS if (out / name).exists()]
+    if earlier and not force:
+        raise ProsimError(f"{out} already holds a run ({', '.join(earlier)}); give another "
+                          "--out, or --force to overwrite it")
+    out.mkdir(parents=True, exist_ok=True)
+    stages: dict[str, tuple[float, int | None]] = {}
+
+    def stage(name, work):
+        if progress:
+            print(f"{name} ...", flush=True)
+        before = reset_peak()
+        start = time.perf_counter()
+        result = work()
+        top = peak()
+        stages[name] = (time.perf_counter() - start,
+                        None if top is None or before is None else top - before)
+        return result
+
+    scene = stage("load", lambda: load_scene(scene_name, **dict(params or {})))
+    patches = stage("mesh", lambda: make_patches(scene, max_edge=patch_size))
+    F = stage("form factors", lambda: form_factors(patches, method, progress=progress,
+                                                   **dict(knobs or {})))
+    solution = stage("solve", lambda: solve(patches, F, solver, progress=progress))
+    files = {name: out / name for name in OUTPUTS}
+
+    def pictures():
+        solution.save(files["solution.npz"])
+        render(solution, filename=files["gouraud.png"], size=size)
+        render(solution, filename=files["flat_wireframe.png"], shading="flat", wireframe=True,
+               size=size)
+        convergence_plot(solution, files["convergence.png"])
+
+    stage("render", pictures)
+    files["report.md"].write_text(_report(scene, patches, F, solution, stages))
+    if progress:
+        print(f"wrote {out}/: {', '.join(OUTPUTS)}")
+    return {"folder": out, "files": files, "stages": stages, "solution": solution}
+
+
+def convergence_plot(solution, filename) -> None:
+    """Residual and unshot power (relative to the first step) against time, log scale."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    history = solution.history
+    seconds = np.asarray(history["seconds"])
+    figure, axes = plt.subplots(figsize=(6, 3.6), dpi=100)
+    for key, label in (("residual", "relative residual"), ("unshot", "unshot power / first")):
+        values = np.asarray(history[key], float)
+        values = values / values[0] if key == "unshot" and values[0] > 0 else values
+        axes.semilogy(seconds, np.maximum(values, 1e-17), marker="o", markersize=3, label=label)
+    axes.set_xlabel("seconds")
+    axes.set_title(f"{solution.solver}: {solution.steps} steps, "
+                   f"{'converged' if solution.converged else 'NOT converged'}")
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend()
+    figure.tight_layout()
+    figure.savefig(filename)
+    plt.close(figure)
+
+
+def _report(scene, patches, F, solution, stages) -> str:
+    mib = lambda b: "-" if b is None else f"{b / 2 ** 20:.0f}"
+    rows = "\n".join(f"| {name} | {seconds:.2f} | {mib(memory)} |"
+                     for name, (seconds, memory) in stages.items())
+    chosen = solution.parameters.get("auto")
+    power = solution.power()
+    return f"""# {scene.name}: radiosity
+
+![Gouraud shading, the scene's camera](gouraud.png)
+
+![The patches, flat: one radiosity each](flat_wireframe.png)
+
+- {patches.n} patches; form factors `{F.method}` {dict(F.parameters)}; row sums
+  {F.row_sums().min():.4f} .. {F.row_sums().max():.4f}
+- solver `{solution.solver}`{f' (auto: {chosen})' if chosen else ''}: {solution.steps} steps,
+  residual {solution.history['residual'][-1]:.1e}, {'converged' if solution.converged else 'NOT converged'}
+- power leaving all surfaces (r, g, b): {', '.join(f'{p:.4g}' for p in power)}
+- pictures: exposure chosen automatically (lit surfaces near white, lamps burnt out); draw more
+  views from `solution.npz` with `prosim.render(prosim.Solution.load(...), camera)`.
+
+| stage | seconds | memory peak above start, MiB |
+|---|---|---|
+{rows}
+
+![Convergence](convergence.png)
+"""

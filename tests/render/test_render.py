@@ -1,0 +1,112 @@
+"""Pictures of solutions: content, not just files. Off screen and deterministic."""
+import numpy as np
+import pytest
+
+import prosim
+from prosim import Camera, Solution
+from prosim.render import pixels, vertex_radiosity
+from prosim.render.tonemap import LUMINANCE
+
+SIZE = (320, 240)
+
+
+def solved(name, max_edge=None, **params):
+    patches = prosim.make_patches(prosim.load_scene(name, **params), max_edge=max_edge)
+    return prosim.solve(patches, prosim.form_factors(patches, "hemicube", resolution=32), "direct")
+
+
+@pytest.fixture(scope="module")
+def cornell():
+    return solved("cornell_box", max_edge=0.07)
+
+
+def _at(image, camera, points):
+    """(p, 3) float colours of the pixels where ``points`` appear."""
+    col, row = pixels(camera, SIZE, points).T
+    assert np.all((0 <= col) & (col < SIZE[0]) & (0 <= row) & (row < SIZE[1]))
+    return image[row, col].astype(float)
+
+
+def test_vertex_radiosities_keep_each_region_to_itself():
+    # a uniform B per region gives exactly that B at every vertex of it, however the
+    # regions around differ: creases and material edges stay sharp
+    patches = prosim.make_patches(prosim.load_scene("cornell_box"), max_edge=0.15)
+    values = patches.region[:, None] * np.array([1.0, 2.0, 3.0])
+    points, corners, vertex_values = vertex_radiosity(patches, values)
+    for i in range(patches.n):
+        c = corners[i][corners[i] >= 0]
+        assert np.allclose(vertex_values[c], values[i], rtol=1e-12, atol=0)
+        assert np.allclose(points[c], patches.vertices[patches.corners[i][patches.corners[i] >= 0]])
+    # one point per (vertex, region): a vertex on a crease between two walls is two points
+    assert len(points) == len({(v, r) for r, row in zip(patches.region, patches.corners)
+                               for v in row if v >= 0})
+
+
+def test_renders_are_deterministic_and_the_furnace_is_uniform():
+    solution = solved("furnace", max_edge=0.25)
+    first = prosim.render(solution, size=SIZE)
+    again = prosim.render(solution, size=SIZE)
+    assert first.shape == (SIZE[1], SIZE[0], 3) and np.array_equal(first, again)
+    # B = E / (1 - rho) everywhere (to the hemicube's accuracy): one colour in every pixel
+    assert first.min() > 100 and int(first.max()) - int(first.min()) <= 2
+    flat = prosim.render(solution, size=SIZE, shading="flat")
+    assert int(flat.max()) - int(flat.min()) <= 2
+
+
+def test_colour_bleeds_onto_the_back_wall_of_the_cornell_box(cornell):
+    patches, camera = cornell.patches, cornell.patches.camera
+    image = prosim.render(cornell, size=SIZE)
+    white = patches.material == [m.name for m in patches.materials].index("white")
+    back = white & (patches.normals[:, 1] < -0.99) & (patches.centroids[:, 2] > 0.42)
+    x = patches.centroids[:, 0]
+    near_red, near_green = back & (x < 0.1), back & (x > 0.556 - 0.1)
+    assert near_red.sum() >= 2 and near_green.sum() >= 2
+    red_side = _at(image, camera, patches.centroids[near_red]).mean(axis=0)
+    green_side = _at(image, camera, patches.centroids[near_green]).mean(axis=0)
+    # redder (R against G) beside the red wall, greener beside the green one: on screen,
+    # as in the radiosities themselves
+    assert red_side[0] / red_side[1] > 1.05 * green_side[0] / green_side[1]
+    B = cornell.radiosity
+    assert B[near_red, 0].mean() / B[near_red, 1].mean() > \
+        1.05 * B[near_green, 0].mean() / B[near_green, 1].mean()
+
+
+def test_the_lit_face_of_the_inner_cube_is_brighter_than_its_shadowed_side():
+    solution = solved("cube_in_cube", max_edge=0.25)
+    patches = solution.patches
+    cube = patches.material == [m.name for m in patches.materials].index("blue")
+    front = cube & (patches.normals[:, 1] < -0.99)          # sees the lamp at an angle
+    bottom = cube & (patches.normals[:, 2] < -0.99)         # faces the floor: in shadow
+    below = Camera(eye=(0.35, -0.9, 0.25), target=(0, 0, 1.0), fov=60)   # sees both faces
+    image = prosim.render(solution, below, size=SIZE)
+    lit = _at(image, below, patches.centroids[front]) @ LUMINANCE
+    dark = _at(image, below, patches.centroids[bottom]) @ LUMINANCE
+    assert lit.min() > dark.max()
+
+
+def test_a_saved_solution_gives_new_views_without_solving(cornell, tmp_path, monkeypatch):
+    cornell.save(tmp_path / "cornell.npz")
+
+    def no_solving(*args, **kwargs):
+        raise AssertionError("rendering solved again")
+    monkeypatch.setattr(prosim.solvers, "solve", no_solving)
+    monkeypatch.setattr(prosim, "solve", no_solving)
+    loaded = Solution.load(tmp_path / "cornell.npz")
+    assert loaded.patches.camera == cornell.patches.camera
+    one = prosim.render(loaded, size=SIZE)
+    other = prosim.render(loaded, Camera(eye=(0.1, 0.1, 0.45), target=(0.4, 0.5, 0.1), fov=70),
+                          size=SIZE)
+    assert np.array_equal(one, prosim.render(cornell, size=SIZE))   # the same view as before
+    assert np.abs(one.astype(int) - other).mean() > 5                # a different one
+
+
+def test_wireframe_draws_the_patch_edges_and_bad_options_are_named(cornell):
+    plain = prosim.render(cornell, size=SIZE, shading="flat")
+    wired = prosim.render(cornell, size=SIZE, shading="flat", wireframe=True)
+    assert (wired.sum(axis=2) < plain.sum(axis=2) - 60).mean() > 0.02   # dark lines
+    with pytest.raises(ValueError, match="shading"):
+        prosim.render(cornell, shading="phong")
+    with pytest.raises(ValueError, match="exposure"):
+        prosim.render(cornell, exposure=-1)
+    with pytest.raises(ValueError, match="no patches"):
+        prosim.render(Solution(cornell.radiosity, cornell.areas, "direct"))
