@@ -566,6 +566,9 @@ class Solution:
         Intermediate radiosities, when asked for (lessons animate them).
     patches : Patches or None
         The patches the radiosities belong to.
+    irradiance : (n, 3) float or None
+        H = F B, the power per unit area arriving at each patch's front (from the matrix, or
+        gathered from the shots of progressive refinement).
     """
 
     radiosity: np.ndarray
@@ -578,9 +581,12 @@ class Solution:
     history: Mapping = field(default_factory=dict)
     states: tuple = ()
     patches: "Patches | None" = None
+    irradiance: np.ndarray | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "radiosity", _frozen(self.radiosity, float))
+        if self.irradiance is not None:
+            object.__setattr__(self, "irradiance", _frozen(self.irradiance, float))
         object.__setattr__(self, "areas", _frozen(self.areas, float))
         object.__setattr__(self, "history", {k: _frozen(v, float) for k, v in self.history.items()})
 
@@ -600,6 +606,8 @@ class Solution:
                               transmittance=m.transmittance) for m in p.materials]
         else:
             materials = None
+        if self.irradiance is not None:
+            extra["irradiance"] = self.irradiance
         np.savez_compressed(path, radiosity=self.radiosity, areas=self.areas,
                             **{f"history_{k}": v for k, v in self.history.items()}, **extra,
                             info=json.dumps({"solver": self.solver, "parameters": self.parameters,
@@ -627,4 +635,5 @@ class Solution:
                     patches = dataclasses.replace(patches, camera=Camera(**info["camera"]))
             history = {k[len("history_"):]: data[k] for k in data.files if k.startswith("history_")}
             return cls(data["radiosity"], data["areas"], info["solver"], info["parameters"],
-                       info["steps"], info["converged"], info["seconds"], history, (), patches)
+                       info["steps"], info["converged"], info["seconds"], history, (), patches,
+                       data["irradiance"] if "irradiance" in data.files else None)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..records import Camera, Patches, Solution
-from .tonemap import auto_exposure, tone_map
+from .tonemap import LUMINANCE, auto_exposure, tone_map
 from .vertices import vertex_radiosity
 
 SHADINGS = ("gouraud", "flat")
@@ -38,8 +38,8 @@ def _pyvista():
 
 def render(solution: Solution, camera: Camera | None = None, filename=None,
            shading: str = "gouraud", wireframe: bool = False, exposure: float | None = None,
-           size=(800, 600), subdivisions: int = 4) -> np.ndarray:
-    """Render a solution's radiosities from a camera, off screen.
+           size=(800, 600), subdivisions: int = 4, quantity: str = "radiosity") -> np.ndarray:
+    """Render a solution's radiosities (or irradiances, in false colour) from a camera.
 
     Parameters
     ----------
@@ -58,6 +58,11 @@ def render(solution: Solution, camera: Camera | None = None, filename=None,
         Width and height in pixels.
     subdivisions : int
         Cells per quad side for bilinear Gouraud shading.
+    quantity : {"radiosity", "irradiance"}
+        What to show: the radiosity, tone-mapped (what an eye would see), or the irradiance
+        H = F B (the luminance of what arrives, per unit area) in false colour with a colour
+        bar, in the units of the scene's emission (the bar ends at the 98th percentile by
+        area; brighter patches show its top colour).
 
     Returns
     -------
@@ -70,27 +75,30 @@ def render(solution: Solution, camera: Camera | None = None, filename=None,
                          "prosim.solve(patches, ...) or load a saved one with Solution.load")
     if shading not in SHADINGS:
         raise ValueError(f"shading is {shading!r}; one of {', '.join(SHADINGS)}")
+    values, paint = _painting(solution, quantity, exposure)
     camera = camera or patches.camera or _default_camera(patches)
-    exposure = auto_exposure(patches, solution.radiosity) if exposure is None else exposure
     pv = _pyvista()
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
     if shading == "gouraud":
-        points, cells, colours = _bilinear_mesh(patches, solution.radiosity, subdivisions)
+        points, cells, point_values = _bilinear_mesh(patches, values, subdivisions)
         mesh = pv.PolyData(points, faces=cells)
-        mesh.point_data["colour"] = tone_map(colours, exposure)
+        mesh.point_data["shown"] = paint(point_values)
         # under it, the same surface shaded linearly and pushed back a little: where a quad's
         # grid meets a triangle's plain edge (a T-junction) rasterisation can leave a pixel
         # open, and this shows through there instead of the background
-        base = _linear_mesh(pv, patches, solution.radiosity, exposure)
-        actor = plotter.add_mesh(base, scalars="colour", rgb=True, lighting=False, culling="back")
+        base_points, base_cells, base_values = _linear_mesh(patches, values)
+        base = pv.PolyData(base_points, faces=base_cells)
+        base.point_data["shown"] = paint(base_values)
+        actor = plotter.add_mesh(base, scalars="shown", lighting=False, culling="back",
+                                 **_colouring(quantity, values, False, patches.areas))
         actor.mapper.SetRelativeCoincidentTopologyPolygonOffsetParameters(4, 4)
     else:
         mesh = patches.to_pyvista()
-        mesh.cell_data["colour"] = tone_map(solution.radiosity, exposure)
+        mesh.cell_data["shown"] = paint(values)
     # each patch is seen from the side its normal points to only: the two sides of a sheet lie
     # in one plane, and without culling the far side would show through in specks
-    plotter.add_mesh(mesh, scalars="colour", rgb=True, lighting=False, show_edges=False,
-                     culling="back")
+    plotter.add_mesh(mesh, scalars="shown", lighting=False, show_edges=False, culling="back",
+                     **_colouring(quantity, values, True, patches.areas))
     if wireframe:
         plotter.add_mesh(patches.to_pyvista().extract_all_edges(), color=(25, 25, 25),
                          line_width=0.6, lighting=False)
@@ -100,6 +108,47 @@ def render(solution: Solution, camera: Camera | None = None, filename=None,
     image = plotter.screenshot(None if filename is None else str(filename), return_img=True)
     plotter.close()
     return image
+
+
+QUANTITIES = ("radiosity", "irradiance")
+IRRADIANCE_MAP = "inferno"
+TOP_PERCENTILE = 98
+
+
+def _painting(solution: Solution, quantity: str, exposure):
+    """The per-patch values to interpolate, (n, k), and how to turn them into what pyvista
+    draws: display colours (radiosity) or one scalar for a colour map (irradiance)."""
+    if quantity == "radiosity":
+        exposure = auto_exposure(solution.patches, solution.radiosity) if exposure is None \
+            else exposure
+        tone_map(np.zeros(3), exposure)          # a bad exposure is named before any drawing
+        return solution.radiosity, lambda v: tone_map(v, exposure)
+    if quantity == "irradiance":
+        if solution.irradiance is None:
+            raise ValueError("this solution has no irradiance (solutions saved before it was "
+                             "kept); solve again to draw it")
+        return (solution.irradiance @ LUMINANCE)[:, None], lambda v: v[:, 0]
+    raise ValueError(f"quantity is {quantity!r}; one of {', '.join(QUANTITIES)}")
+
+
+def _colouring(quantity: str, values: np.ndarray, bar: bool, areas=None) -> dict:
+    """pyvista's add_mesh options for a quantity: the colour bar of the irradiance ends at
+    its TOP_PERCENTILE-th percentile by area (a few patches beside a lamp would otherwise
+    leave the rest of the range unused); brighter patches show its top colour."""
+    if quantity == "radiosity":
+        return {"rgb": True}
+    order = np.argsort(values[:, 0])
+    weight = np.cumsum(areas[order])
+    top = float(values[order[min(np.searchsorted(weight, TOP_PERCENTILE / 100 * weight[-1]),
+                                 len(order) - 1)], 0])
+    top = top if top > 0 else 1.0
+    options = {"cmap": IRRADIANCE_MAP, "clim": [0.0, top], "show_scalar_bar": bar}
+    if bar:
+        options["scalar_bar_args"] = {"title": "irradiance H = F B\n(emission units / area)",
+                                      "color": "white", "fmt": "%.3g", "vertical": True,
+                                      "position_x": 0.86, "position_y": 0.1, "width": 0.06,
+                                      "height": 0.8}
+    return options
 
 
 def pixels(camera: Camera, size, points: np.ndarray) -> np.ndarray:
@@ -124,30 +173,29 @@ def _default_camera(patches: Patches) -> Camera:
     return default_camera(patches.vertices)
 
 
-def _linear_mesh(pv, patches: Patches, radiosity: np.ndarray, exposure: float):
-    """The patches with tone-mapped vertex radiosities (the card interpolates linearly)."""
-    points, corners, values = vertex_radiosity(patches, radiosity)
+def _linear_mesh(patches: Patches, values: np.ndarray):
+    """The patches with vertex values (the card interpolates linearly): points (m, 3),
+    pyvista cells, values (m, k)."""
+    points, corners, vertex_values = vertex_radiosity(patches, values)
     sizes = np.where(patches.is_quad, 4, 3)
     faces = np.column_stack([sizes, corners]).ravel()
-    mesh = pv.PolyData(points, faces=faces[faces >= 0].astype(np.int64))
-    mesh.point_data["colour"] = tone_map(values, exposure)
-    return mesh
+    return points, faces[faces >= 0].astype(np.int64), vertex_values
 
 
-def _bilinear_mesh(patches: Patches, radiosity: np.ndarray, k: int):
-    """Triangles as they are, quads as k x k grids; vertex radiosities carried along.
+def _bilinear_mesh(patches: Patches, values: np.ndarray, k: int):
+    """Triangles as they are, quads as k x k grids; vertex values (n, c) carried along.
 
-    Returns points (m, 3), pyvista cells (flat int array), values (m, 3)."""
+    Returns points (m, 3), pyvista cells (flat int array), values (m, c)."""
     if not (isinstance(k, (int, np.integer)) and k >= 1):
         raise ValueError(f"subdivisions is {k!r}; give a positive integer")
-    points, corners, values = vertex_radiosity(patches, radiosity)
+    points, corners, values = vertex_radiosity(patches, values)
     tri = corners[~patches.is_quad][:, :3]
     quads = corners[patches.is_quad]                              # (q, 4)
     s = np.linspace(0, 1, k + 1)
     u, v = np.meshgrid(s, s, indexing="ij")                       # (k + 1, k + 1)
     w = np.stack([(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v], axis=-1).reshape(-1, 4)
     grid_points = np.einsum("gc,qcx->qgx", w, points[quads]).reshape(-1, 3)
-    grid_values = np.einsum("gc,qcx->qgx", w, values[quads]).reshape(-1, 3)
+    grid_values = np.einsum("gc,qcx->qgx", w, values[quads]).reshape(-1, values.shape[1])
     index = np.arange((k + 1) ** 2).reshape(k + 1, k + 1)
     cell = np.stack([index[:-1, :-1], index[1:, :-1], index[1:, 1:], index[:-1, 1:]],
                     axis=-1).reshape(-1, 4)                        # (k * k, 4)

@@ -207,8 +207,11 @@ def run(solver: Solver, problem: Problem, tol: float, max_steps: int, progress: 
     radiosity = solver.radiosity(state)
     if not np.all(np.isfinite(radiosity)):
         raise SolverError(f"{solver.name} produced non-finite radiosities; report this")
+    # what arrives at each patch's front, H = F B (for pictures and energy checks)
+    irradiance = problem.matrix @ radiosity if problem.matrix is not None else \
+        state.get("irradiance")
     return Solution(radiosity=radiosity, areas=problem.areas, solver=solver.name,
                     parameters=solver.parameters(), steps=steps, converged=converged,
                     seconds=time.perf_counter() - start,
                     history={k: np.array(v) for k, v in history.items()},
-                    states=tuple(states), patches=problem.patches)
+                    states=tuple(states), patches=problem.patches, irradiance=irradiance)

@@ -67,6 +67,7 @@ class ProgressiveRefinement(Solver):
             back = None if problem.back is None else problem.back[transmits]
         state["transmits"], state["back_rows"] = transmits, back
         state["cache"] = OrderedDict()
+        state["irradiance"] = np.zeros_like(b)     # what the shots delivered: F B, gathered
         return self._with_display(problem, state)
 
     def _row(self, problem, state, i):
@@ -92,6 +93,7 @@ class ProgressiveRefinement(Solver):
             return self._with_display(problem, new)
         # rows one at a time (on demand, or from the stored matrix): the same shots in numpy
         b, unshot = state["radiosity"].copy(), state["residual"].copy()
+        irradiance = state["irradiance"].copy()
         areas, rho, tau = problem.areas, problem.reflectance, problem.transmittance
         for _ in range(self.shots_per_step):
             i = int(np.argmax(areas * unshot.sum(axis=1)))
@@ -108,7 +110,9 @@ class ProgressiveRefinement(Solver):
             b += gain
             unshot += gain
             unshot[i] = 0.0
-        new = {**state, "radiosity": b, "residual": unshot, "shots": state["shots"] + self.shots_per_step}
+            irradiance += received
+        new = {**state, "radiosity": b, "residual": unshot, "irradiance": irradiance,
+               "shots": state["shots"] + self.shots_per_step}
         return self._with_display(problem, new)
 
     def _with_display(self, problem, state):

@@ -110,3 +110,24 @@ def test_wireframe_draws_the_patch_edges_and_bad_options_are_named(cornell):
         prosim.render(cornell, exposure=-1)
     with pytest.raises(ValueError, match="no patches"):
         prosim.render(Solution(cornell.radiosity, cornell.areas, "direct"))
+
+
+def test_irradiance_in_false_colour(cornell, tmp_path):
+    # the solver keeps H = F B; saved and loaded with the solution
+    patches = cornell.patches
+    F = prosim.form_factors(patches, "hemicube", resolution=32)
+    assert np.allclose(cornell.irradiance, F.matrix @ cornell.radiosity, rtol=1e-12)
+    cornell.save(tmp_path / "c.npz")
+    loaded = Solution.load(tmp_path / "c.npz")
+    assert np.array_equal(loaded.irradiance, cornell.irradiance)
+    image = prosim.render(loaded, size=SIZE, quantity="irradiance")
+    assert image.shape == (SIZE[1], SIZE[0], 3) and not np.array_equal(
+        image, prosim.render(loaded, size=SIZE))
+    # a furnace receives B everywhere (rows sum to 1): one colour but for the colour bar
+    furnace = solved("furnace", max_edge=0.25)
+    assert np.allclose(furnace.irradiance, furnace.radiosity, rtol=1e-6)
+    with pytest.raises(ValueError, match="quantity"):
+        prosim.render(furnace, quantity="luminance")
+    with pytest.raises(ValueError, match="no irradiance"):
+        prosim.render(Solution(furnace.radiosity, furnace.areas, "direct",
+                               patches=furnace.patches), quantity="irradiance")

@@ -152,6 +152,8 @@ def test_progressive_runs_without_a_stored_matrix_and_matches_direct():
     shooting = solve(patches, None, "progressive", method=method, tol=1e-9, max_steps=50_000,
                      keep_states=True, cached_rows=0)   # no stored rows at all: O(n) memory
     assert np.allclose(shooting.radiosity, reference, rtol=1e-8)
+    # the irradiance it gathered from its shots is F B
+    assert np.allclose(shooting.irradiance, method.matrix(patches).matrix @ reference, rtol=1e-8)
     unshot = shooting.history["unshot"]
     assert np.all(np.diff(unshot) <= 1e-12)          # it only ever goes down
     assert len(shooting.states) == shooting.steps + 1
