@@ -1,7 +1,9 @@
 """Patches and solutions -> pictures (pyvista, off screen where there is no display)."""
+from .animate import convergence, orbit, orbit_cameras
 from .preview import preview
 from .tonemap import auto_exposure, tone_map
 from .vertices import vertex_radiosity
-from .views import pixels, render
+from .views import pixels, render, render_frames
 
-__all__ = ["preview", "render", "pixels", "vertex_radiosity", "auto_exposure", "tone_map"]
+__all__ = ["preview", "render", "render_frames", "pixels", "vertex_radiosity", "auto_exposure",
+           "tone_map", "orbit", "orbit_cameras", "convergence"]

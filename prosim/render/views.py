@@ -69,6 +69,36 @@ def render(solution: Solution, camera: Camera | None = None, filename=None,
     (height, width, 3) uint8
         The picture.
     """
+    image = render_frames(solution, [camera], shading=shading, wireframe=wireframe,
+                          exposure=exposure, size=size, subdivisions=subdivisions,
+                          quantity=quantity)[0]
+    if filename is not None:
+        import imageio.v3 as iio
+        iio.imwrite(filename, image)
+    return image
+
+
+def render_frames(solution: Solution, cameras, radiosities=None, shading: str = "gouraud",
+                  wireframe: bool = False, exposure: float | None = None, size=(800, 600),
+                  subdivisions: int = 4, quantity: str = "radiosity") -> list:
+    """Pictures of one set of patches, drawn by one off-screen plotter (faster than a
+    :func:`render` call each): a frame per camera, or per state of the radiosity.
+
+    Parameters
+    ----------
+    solution : Solution
+    cameras : sequence of Camera or None
+        One per frame (None: the scene's camera); a single one is used for every frame.
+    radiosities : sequence of (n, 3) float, optional
+        A radiosity per frame (e.g. ``solution.states``), all shown at the exposure of the
+        solution's own radiosity, so that light is seen to build up; default: the solution's.
+    shading, wireframe, exposure, size, subdivisions, quantity
+        As for :func:`render`.
+
+    Returns
+    -------
+    list of (height, width, 3) uint8
+    """
     patches = solution.patches
     if patches is None:
         raise ValueError("this solution carries no patches to draw; solve with "
@@ -76,38 +106,55 @@ def render(solution: Solution, camera: Camera | None = None, filename=None,
     if shading not in SHADINGS:
         raise ValueError(f"shading is {shading!r}; one of {', '.join(SHADINGS)}")
     values, paint = _painting(solution, quantity, exposure)
-    camera = camera or patches.camera or _default_camera(patches)
+    series = [values] if radiosities is None else [np.asarray(r, float) for r in radiosities]
+    if radiosities is not None and quantity != "radiosity":
+        raise ValueError("radiosities per frame are drawn as radiosity; leave quantity alone")
+    cameras = list(cameras)
+    count = max(len(cameras), len(series))
+    if len(cameras) not in (1, count) or len(series) not in (1, count):
+        raise ValueError(f"{len(cameras)} cameras and {len(series)} radiosities: give one of "
+                         "each per frame, or a single one to repeat")
+    cameras = [c or patches.camera or _default_camera(patches) for c in cameras]
     pv = _pyvista()
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
+    meshes = []                                  # (mesh, field, how its values are made)
     if shading == "gouraud":
         points, cells, point_values = _bilinear_mesh(patches, values, subdivisions)
         mesh = pv.PolyData(points, faces=cells)
-        mesh.point_data["shown"] = paint(point_values)
+        meshes.append((mesh, "point", lambda v: _bilinear_mesh(patches, v, subdivisions)[2]))
         # under it, the same surface shaded linearly and pushed back a little: where a quad's
         # grid meets a triangle's plain edge (a T-junction) rasterisation can leave a pixel
         # open, and this shows through there instead of the background
-        base_points, base_cells, base_values = _linear_mesh(patches, values)
+        base_points, base_cells, _ = _linear_mesh(patches, values)
         base = pv.PolyData(base_points, faces=base_cells)
-        base.point_data["shown"] = paint(base_values)
-        actor = plotter.add_mesh(base, scalars="shown", lighting=False, culling="back",
-                                 **_colouring(quantity, values, False, patches.areas))
-        actor.mapper.SetRelativeCoincidentTopologyPolygonOffsetParameters(4, 4)
+        meshes.append((base, "point", lambda v: _linear_mesh(patches, v)[2]))
     else:
         mesh = patches.to_pyvista()
-        mesh.cell_data["shown"] = paint(values)
-    # each patch is seen from the side its normal points to only: the two sides of a sheet lie
-    # in one plane, and without culling the far side would show through in specks
-    plotter.add_mesh(mesh, scalars="shown", lighting=False, show_edges=False, culling="back",
-                     **_colouring(quantity, values, True, patches.areas))
+        meshes.append((mesh, "cell", lambda v: v))
+    for k, (m, field, spread) in enumerate(meshes):
+        getattr(m, f"{field}_data")["shown"] = paint(spread(series[0]))
+        # each patch is seen from the side its normal points to only: the two sides of a
+        # sheet lie in one plane, and without culling the far side would show in specks
+        actor = plotter.add_mesh(m, scalars="shown", lighting=False, culling="back",
+                                 **_colouring(quantity, values, k == 0, patches.areas))
+        if k == 1:
+            actor.mapper.SetRelativeCoincidentTopologyPolygonOffsetParameters(4, 4)
     if wireframe:
         plotter.add_mesh(patches.to_pyvista().extract_all_edges(), color=(25, 25, 25),
                          line_width=0.6, lighting=False)
     plotter.set_background("black")
-    plotter.camera_position = [camera.eye, camera.target, camera.up]
-    plotter.camera.view_angle = camera.fov
-    image = plotter.screenshot(None if filename is None else str(filename), return_img=True)
+    images = []
+    for frame in range(count):
+        if frame and len(series) > 1:
+            for m, field, spread in meshes:
+                getattr(m, f"{field}_data")["shown"] = paint(spread(series[frame]))
+        camera = cameras[frame if len(cameras) > 1 else 0]
+        plotter.camera_position = [camera.eye, camera.target, camera.up]
+        plotter.camera.view_angle = camera.fov
+        plotter.render()
+        images.append(plotter.screenshot(return_img=True))
     plotter.close()
-    return image
+    return images
 
 
 QUANTITIES = ("radiosity", "irradiance")

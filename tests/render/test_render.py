@@ -131,3 +131,28 @@ def test_irradiance_in_false_colour(cornell, tmp_path):
     with pytest.raises(ValueError, match="no irradiance"):
         prosim.render(Solution(furnace.radiosity, furnace.areas, "direct",
                                patches=furnace.patches), quantity="irradiance")
+
+
+def test_animations_orbit_the_view_and_show_light_spreading(cornell, tmp_path):
+    import imageio.v3 as iio
+
+    from prosim.render import convergence, orbit
+    path = orbit(cornell, tmp_path / "orbit.gif", frames=6, degrees=40, size=(96, 64))
+    frames = iio.imread(path, index=None)
+    assert frames.shape[:3] == (6, 64, 96)
+    assert np.abs(frames[0].astype(int) - frames[-1]).mean() > 5      # the camera moved
+    patches = cornell.patches
+    F = prosim.form_factors(patches, "hemicube", resolution=32)
+    shooting = prosim.solve(patches, F, "progressive", tol=1e-3, max_steps=10_000,
+                            shots_per_step=10, keep_states=True)
+    frames = iio.imread(convergence(shooting, tmp_path / "light.gif", frames=8, size=(96, 64)),
+                        index=None)
+    brightness = frames.reshape(len(frames), -1).mean(axis=1)
+    assert len(frames) == 8 and brightness[0] < 0.5 * brightness[-1]
+    assert np.all(np.diff(brightness) > -1.0)         # light only accumulates
+    movie = convergence(shooting, tmp_path / "light.mp4", frames=4, size=(96, 64))
+    assert movie.stat().st_size > 0
+    with pytest.raises(ValueError, match="keep_states"):
+        convergence(cornell, tmp_path / "none.gif")
+    with pytest.raises(ValueError, match="gif or .mp4"):
+        orbit(cornell, tmp_path / "orbit.avi", frames=2)

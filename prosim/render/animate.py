@@ -1,0 +1,87 @@
+"""Animations of solutions (GIF or MP4 by the file's suffix, written by imageio).
+
+- :func:`orbit`: one solution seen from a camera that turns about the view's vertical axis --
+  the radiosities stay put while the viewer moves (view independence, section II.3 of the
+  original paper).
+- :func:`convergence`: the states of an iterative solve, frame by frame, all at the final
+  solution's exposure, so light is seen to spread (progressive refinement's shots, Cohen 1988).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..records import Camera, Solution
+from .views import render_frames
+
+FORMATS = (".gif", ".mp4")
+
+
+def orbit_cameras(camera: Camera, frames: int = 36, degrees: float = 360.0) -> list[Camera]:
+    """``frames`` cameras whose eyes turn ``degrees`` about the vertical line through
+    ``camera.target`` (the up axis), at the camera's own height and distance."""
+    if not (isinstance(frames, (int, np.integer)) and frames >= 1):
+        raise ValueError(f"frames is {frames!r}; give a positive integer")
+    eye, target = np.asarray(camera.eye), np.asarray(camera.target)
+    up = np.asarray(camera.up) / np.linalg.norm(camera.up)
+    offset = eye - target
+    along = (offset @ up) * up
+    across = offset - along
+    side = np.cross(up, across)
+    cameras = []
+    for angle in np.radians(np.linspace(0, degrees, frames, endpoint=degrees % 360 != 0)):
+        turned = target + along + np.cos(angle) * across + np.sin(angle) * side
+        cameras.append(Camera(tuple(turned), camera.target, camera.up, camera.fov))
+    return cameras
+
+
+def orbit(solution: Solution, filename, frames: int = 36, degrees: float = 360.0,
+          fps: float = 12, camera: Camera | None = None, **options) -> Path:
+    """Write an animation of ``solution`` seen from cameras turning about the view's target.
+
+    ``camera``: where to start (default the scene's). ``options`` go to
+    :func:`prosim.render.render_frames` (shading, size, exposure ...). Returns the path."""
+    start = camera or solution.patches.camera
+    if start is None:
+        raise ValueError("give a camera to turn (these patches carry none)")
+    images = render_frames(solution, orbit_cameras(start, frames, degrees), **options)
+    return write(images, filename, fps)
+
+
+def convergence(solution: Solution, filename, frames: int = 60, fps: float = 8,
+                camera: Camera | None = None, **options) -> Path:
+    """Write an animation of ``solution.states`` (solve with ``keep_states=True``): at most
+    ``frames`` of them, evenly spaced from the first to the last, at the exposure of the
+    converged radiosity. Returns the path."""
+    if not solution.states:
+        raise ValueError("this solution kept no states; solve with keep_states=True (and for "
+                         "progressive refinement shots_per_step=... to set the frames)")
+    if not (isinstance(frames, (int, np.integer)) and frames >= 2):
+        raise ValueError(f"frames is {frames!r}; give an integer of at least 2")
+    pick = np.unique(np.linspace(0, len(solution.states) - 1, frames).round().astype(int))
+    images = render_frames(solution, [camera], radiosities=[solution.states[k] for k in pick],
+                           **options)
+    return write(images, filename, fps)
+
+
+def write(images, filename, fps: float = 12) -> Path:
+    """Frames (list of (h, w, 3) uint8) to a GIF or MP4 (by suffix)."""
+    import imageio.v2 as imageio
+
+    path = Path(filename)
+    if path.suffix.lower() not in FORMATS:
+        raise ValueError(f"{path}: animations are written as {' or '.join(FORMATS)}")
+    if not fps > 0:
+        raise ValueError(f"fps is {fps}; give a positive frame rate")
+    if path.suffix.lower() == ".gif":
+        imageio.mimsave(path, images, duration=1000 / fps, loop=0)
+        return path
+    import warnings
+    with warnings.catch_warnings():
+        # imageio-ffmpeg starts ffmpeg as a subprocess, which execs at once: jax's warning
+        # about forking a multithreaded process does not apply to it
+        warnings.filterwarnings("ignore", message="os.fork", category=RuntimeWarning)
+        # H.264 wants sizes in multiples of 16: use such sizes, or frames are resized
+        imageio.mimsave(path, images, fps=fps, macro_block_size=16)
+    return path
