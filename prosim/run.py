@@ -14,8 +14,6 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import numpy as np
-
 from .errors import ProsimError
 from .memory import peak, reset_peak
 
@@ -48,6 +46,7 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         ``solution``.
     """
     from . import form_factors, load_scene, make_patches, render, solve
+    from .render.plots import convergence_plot
 
     out = Path(out) if out is not None else Path("prosim-out") / Path(str(scene_name)).stem
     earlier = [name for name in OUTPUTS if (out / name).exists()]
@@ -80,36 +79,13 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         render(solution, filename=files["gouraud.png"], size=size)
         render(solution, filename=files["flat_wireframe.png"], shading="flat", wireframe=True,
                size=size)
-        convergence_plot(solution, files["convergence.png"])
+        convergence_plot(solution, files["convergence.png"], "residual")
 
     stage("render", pictures)
     files["report.md"].write_text(_report(scene, patches, F, solution, stages))
     if progress:
         print(f"wrote {out}/: {', '.join(OUTPUTS)}")
     return {"folder": out, "files": files, "stages": stages, "solution": solution}
-
-
-def convergence_plot(solution, filename) -> None:
-    """Residual and unshot power (relative to the first step) against time, log scale."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    history = solution.history
-    seconds = np.asarray(history["seconds"])
-    figure, axes = plt.subplots(figsize=(6, 3.6), dpi=100)
-    for key, label in (("residual", "relative residual"), ("unshot", "unshot power / first")):
-        values = np.asarray(history[key], float)
-        values = values / values[0] if key == "unshot" and values[0] > 0 else values
-        axes.semilogy(seconds, np.maximum(values, 1e-17), marker="o", markersize=3, label=label)
-    axes.set_xlabel("seconds")
-    axes.set_title(f"{solution.solver}: {solution.steps} steps, "
-                   f"{'converged' if solution.converged else 'NOT converged'}")
-    axes.grid(True, which="both", alpha=0.3)
-    axes.legend()
-    figure.tight_layout()
-    figure.savefig(filename)
-    plt.close(figure)
 
 
 def _report(scene, patches, F, solution, stages) -> str:

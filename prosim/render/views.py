@@ -38,7 +38,8 @@ def _pyvista():
 
 def render(solution: Solution, camera: Camera | None = None, filename=None,
            shading: str = "gouraud", wireframe: bool = False, exposure: float | None = None,
-           size=(800, 600), subdivisions: int = 4, quantity: str = "radiosity") -> np.ndarray:
+           size=(800, 600), subdivisions: int = 4, quantity="radiosity", label=None,
+           clim=None) -> np.ndarray:
     """Render a solution's radiosities (or irradiances, in false colour) from a camera.
 
     Parameters
@@ -58,11 +59,16 @@ def render(solution: Solution, camera: Camera | None = None, filename=None,
         Width and height in pixels.
     subdivisions : int
         Cells per quad side for bilinear Gouraud shading.
-    quantity : {"radiosity", "irradiance"}
+    quantity : {"radiosity", "irradiance"} or (n,) float
         What to show: the radiosity, tone-mapped (what an eye would see), or the irradiance
         H = F B (the luminance of what arrives, per unit area) in false colour with a colour
         bar, in the units of the scene's emission (the bar ends at the 98th percentile by
-        area; brighter patches show its top colour).
+        area; brighter patches show its top colour); or any per-patch values in false colour
+        (an error map, say).
+    label : str, optional
+        The colour bar's title for false colour.
+    clim : (2,) float, optional
+        The colour bar's range (default 0 to the 98th percentile).
 
     Returns
     -------
@@ -71,7 +77,7 @@ def render(solution: Solution, camera: Camera | None = None, filename=None,
     """
     image = render_frames(solution, [camera], shading=shading, wireframe=wireframe,
                           exposure=exposure, size=size, subdivisions=subdivisions,
-                          quantity=quantity)[0]
+                          quantity=quantity, label=label, clim=clim)[0]
     if filename is not None:
         import imageio.v3 as iio
         iio.imwrite(filename, image)
@@ -80,7 +86,7 @@ def render(solution: Solution, camera: Camera | None = None, filename=None,
 
 def render_frames(solution: Solution, cameras, radiosities=None, shading: str = "gouraud",
                   wireframe: bool = False, exposure: float | None = None, size=(800, 600),
-                  subdivisions: int = 4, quantity: str = "radiosity") -> list:
+                  subdivisions: int = 4, quantity="radiosity", label=None, clim=None) -> list:
     """Pictures of one set of patches, drawn by one off-screen plotter (faster than a
     :func:`render` call each): a frame per camera, or per state of the radiosity.
 
@@ -92,7 +98,7 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
     radiosities : sequence of (n, 3) float, optional
         A radiosity per frame (e.g. ``solution.states``), all shown at the exposure of the
         solution's own radiosity, so that light is seen to build up; default: the solution's.
-    shading, wireframe, exposure, size, subdivisions, quantity
+    shading, wireframe, exposure, size, subdivisions, quantity, label, clim
         As for :func:`render`.
 
     Returns
@@ -107,7 +113,7 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
         raise ValueError(f"shading is {shading!r}; one of {', '.join(SHADINGS)}")
     values, paint = _painting(solution, quantity, exposure)
     series = [values] if radiosities is None else [np.asarray(r, float) for r in radiosities]
-    if radiosities is not None and quantity != "radiosity":
+    if radiosities is not None and not (isinstance(quantity, str) and quantity == "radiosity"):
         raise ValueError("radiosities per frame are drawn as radiosity; leave quantity alone")
     cameras = list(cameras)
     count = max(len(cameras), len(series))
@@ -136,7 +142,8 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
         # each patch is seen from the side its normal points to only: the two sides of a
         # sheet lie in one plane, and without culling the far side would show in specks
         actor = plotter.add_mesh(m, scalars="shown", lighting=False, culling="back",
-                                 **_colouring(quantity, values, k == 0, patches.areas))
+                                 **_colouring(quantity, values, k == 0, patches.areas, label,
+                                              clim))
         if k == 1:
             actor.mapper.SetRelativeCoincidentTopologyPolygonOffsetParameters(4, 4)
     if wireframe:
@@ -162,9 +169,15 @@ IRRADIANCE_MAP = "inferno"
 TOP_PERCENTILE = 98
 
 
-def _painting(solution: Solution, quantity: str, exposure):
+def _painting(solution: Solution, quantity, exposure):
     """The per-patch values to interpolate, (n, k), and how to turn them into what pyvista
-    draws: display colours (radiosity) or one scalar for a colour map (irradiance)."""
+    draws: display colours (radiosity) or one scalar for a colour map (the others)."""
+    if not isinstance(quantity, str):
+        values = np.asarray(quantity, dtype=float)
+        if values.shape != (solution.patches.n,) or not np.all(np.isfinite(values)):
+            raise ValueError(f"a quantity to draw must be {solution.patches.n} finite values, "
+                             f"one per patch; got shape {values.shape}")
+        return values[:, None], lambda v: v[:, 0]
     if quantity == "radiosity":
         exposure = auto_exposure(solution.patches, solution.radiosity) if exposure is None \
             else exposure
@@ -178,20 +191,22 @@ def _painting(solution: Solution, quantity: str, exposure):
     raise ValueError(f"quantity is {quantity!r}; one of {', '.join(QUANTITIES)}")
 
 
-def _colouring(quantity: str, values: np.ndarray, bar: bool, areas=None) -> dict:
+def _colouring(quantity, values: np.ndarray, bar: bool, areas=None, label=None,
+               clim=None) -> dict:
     """pyvista's add_mesh options for a quantity: the colour bar of the irradiance ends at
     its TOP_PERCENTILE-th percentile by area (a few patches beside a lamp would otherwise
     leave the rest of the range unused); brighter patches show its top colour."""
-    if quantity == "radiosity":
+    if isinstance(quantity, str) and quantity == "radiosity":
         return {"rgb": True}
     order = np.argsort(values[:, 0])
     weight = np.cumsum(areas[order])
     top = float(values[order[min(np.searchsorted(weight, TOP_PERCENTILE / 100 * weight[-1]),
                                  len(order) - 1)], 0])
     top = top if top > 0 else 1.0
-    options = {"cmap": IRRADIANCE_MAP, "clim": [0.0, top], "show_scalar_bar": bar}
+    options = {"cmap": IRRADIANCE_MAP, "clim": list(clim or (0.0, top)), "show_scalar_bar": bar}
     if bar:
-        options["scalar_bar_args"] = {"title": "irradiance H = F B\n(emission units / area)",
+        title = label or "irradiance H = F B\n(emission units / area)"
+        options["scalar_bar_args"] = {"title": title,
                                       "color": "white", "fmt": "%.3g", "vertical": True,
                                       "position_x": 0.86, "position_y": 0.1, "width": 0.06,
                                       "height": 0.8}

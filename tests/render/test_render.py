@@ -156,3 +156,26 @@ def test_animations_orbit_the_view_and_show_light_spreading(cornell, tmp_path):
         convergence(cornell, tmp_path / "none.gif")
     with pytest.raises(ValueError, match="gif or .mp4"):
         orbit(cornell, tmp_path / "orbit.avi", frames=2)
+
+
+def test_comparison_panel_measures_each_solution_against_the_reference(cornell, tmp_path):
+    import imageio.v3 as iio
+
+    from prosim.render import comparison, convergence_plot
+    patches = cornell.patches
+    coarse = prosim.solve(patches, prosim.form_factors(patches, "hemicube", resolution=8), "direct")
+    summary = comparison({"hemicube 8": coarse, "itself": cornell}, cornell, tmp_path / "p.png",
+                         size=(96, 64))
+    assert summary["itself"] == (0.0, 0.0)
+    assert summary["hemicube 8"][0] > summary["hemicube 8"][1] > 1e-4   # coarser: an error
+    panel = iio.imread(tmp_path / "p.png")
+    assert panel.shape[0] > 2 * 64 and panel.shape[1] >= 2 * 96
+    with pytest.raises(ValueError, match="same patches"):
+        comparison({"other": solved("furnace", max_edge=0.5)}, cornell, tmp_path / "q.png")
+    F = prosim.form_factors(patches, "hemicube", resolution=32)
+    convergence_plot({n: prosim.solve(patches, F, n) for n in ("jacobi", "gauss_seidel")},
+                     tmp_path / "c.png")
+    assert iio.imread(tmp_path / "c.png").shape[2] in (3, 4)
+    # a per-patch error map can be drawn on its own, with a bad one named
+    with pytest.raises(ValueError, match="one per patch"):
+        prosim.render(cornell, quantity=np.zeros(3))
