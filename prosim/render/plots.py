@@ -12,7 +12,7 @@ from typing import Mapping
 import numpy as np
 
 from ..records import Camera, Solution
-from .tonemap import KEY, LUMINANCE, auto_exposure
+from .tonemap import KEY, LUMINANCE, auto_exposure, weighted_percentile
 from .views import render
 
 
@@ -59,7 +59,7 @@ def comparison(solutions: Mapping[str, Solution], reference: Solution, filename,
     All on the same patches, drawn at the reference's exposure. The error of a patch is
     |L - L_ref| / L_white, L the luminance of the radiosity and L_white the luminance that the
     reference's exposure shows near white (the bright end of the lit surfaces, not a lamp);
-    one colour scale for all maps.
+    one colour scale for all maps, ending at the largest 98th percentile (by area) of them.
 
     Returns
     -------
@@ -77,7 +77,9 @@ def comparison(solutions: Mapping[str, Solution], reference: Solution, filename,
     scale = KEY / exposure
     errors = {name: np.abs(s.radiosity @ LUMINANCE - luminance) / scale
               for name, s in solutions.items()}
-    top = max(float(e.max()) for e in errors.values()) or 1e-12
+    # the colour scale ends at the worst 98th percentile by area (a few patches at a lamp
+    # would leave the rest black); the largest error is in each map's title
+    top = max(weighted_percentile(e, patches.areas, 98) for e in errors.values()) or 1e-12
     plt = _pyplot()
     figure, grid = plt.subplots(2, len(solutions), squeeze=False, dpi=100,
                                 figsize=(size[0] / 100 * len(solutions), 2 * size[1] / 100 + 0.6))

@@ -27,14 +27,19 @@ def auto_exposure(patches: Patches, radiosity: np.ndarray) -> float:
     lit = patches.emission.max(axis=1) <= 0
     if not lit.any():
         lit = np.ones(patches.n, bool)
-    luminance = np.asarray(radiosity)[lit] @ LUMINANCE
-    order = np.argsort(luminance)
-    area = np.cumsum(patches.areas[lit][order])
-    bright = luminance[order][np.searchsorted(area, PERCENTILE / 100 * area[-1])
-                              .clip(0, len(order) - 1)]
+    bright = weighted_percentile(np.asarray(radiosity)[lit] @ LUMINANCE, patches.areas[lit],
+                                 PERCENTILE)
     if not bright > 0:
         return 1.0
-    return KEY / float(bright)
+    return KEY / bright
+
+
+def weighted_percentile(values: np.ndarray, weights: np.ndarray, q: float) -> float:
+    """The value below which ``q`` percent of the weight lies (values, weights: (n,))."""
+    order = np.argsort(values)
+    cumulative = np.cumsum(weights[order])
+    k = min(int(np.searchsorted(cumulative, q / 100 * cumulative[-1])), len(order) - 1)
+    return float(values[order][k])
 
 
 def srgb(linear: np.ndarray) -> np.ndarray:

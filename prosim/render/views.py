@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..records import Camera, Patches, Solution
-from .tonemap import LUMINANCE, auto_exposure, tone_map
+from .tonemap import LUMINANCE, auto_exposure, tone_map, weighted_percentile
 from .vertices import vertex_radiosity
 
 SHADINGS = ("gouraud", "flat")
@@ -198,10 +198,7 @@ def _colouring(quantity, values: np.ndarray, bar: bool, areas=None, label=None,
     leave the rest of the range unused); brighter patches show its top colour."""
     if isinstance(quantity, str) and quantity == "radiosity":
         return {"rgb": True}
-    order = np.argsort(values[:, 0])
-    weight = np.cumsum(areas[order])
-    top = float(values[order[min(np.searchsorted(weight, TOP_PERCENTILE / 100 * weight[-1]),
-                                 len(order) - 1)], 0])
+    top = weighted_percentile(values[:, 0], areas, TOP_PERCENTILE)
     top = top if top > 0 else 1.0
     options = {"cmap": IRRADIANCE_MAP, "clim": list(clim or (0.0, top)), "show_scalar_bar": bar}
     if bar:
