@@ -1,8 +1,8 @@
 """Animations of solutions (GIF or MP4 by the file's suffix, written by imageio).
 
-- :func:`orbit`: one solution seen from a camera that turns about the view's vertical axis --
-  the radiosities stay put while the viewer moves (view independence, section II.3 of the
-  original paper).
+- :func:`orbit`: one solution seen from a camera that turns about the view's vertical axis,
+  and :func:`fly`: along a path through waypoint cameras -- the radiosities stay put while
+  the viewer moves (view independence, section II.3 of the original paper).
 - :func:`convergence`: the states of an iterative solve, frame by frame, all at the final
   solution's exposure, so light is seen to spread (progressive refinement's shots, Cohen 1988).
 """
@@ -34,6 +34,36 @@ def orbit_cameras(camera: Camera, frames: int = 36, degrees: float = 360.0) -> l
         turned = target + along + np.cos(angle) * across + np.sin(angle) * side
         cameras.append(Camera(tuple(turned), camera.target, camera.up, camera.fov))
     return cameras
+
+
+def path_cameras(waypoints, frames: int = 48) -> list[Camera]:
+    """``frames`` cameras along a path through the given cameras: eye, target and field of
+    view move piecewise linearly, at a constant speed of the eye where it moves (a
+    fly-through); ``up`` is the first waypoint's."""
+    waypoints = list(waypoints)
+    if len(waypoints) < 2:
+        raise ValueError("a camera path needs at least two waypoint cameras")
+    if not (isinstance(frames, (int, np.integer)) and frames >= 2):
+        raise ValueError(f"frames is {frames!r}; give an integer of at least 2")
+    eyes = np.array([c.eye for c in waypoints])
+    targets = np.array([c.target for c in waypoints])
+    fovs = np.array([c.fov for c in waypoints])
+    legs = np.linalg.norm(np.diff(eyes, axis=0), axis=1) + \
+        1e-9 * np.linalg.norm(np.diff(targets, axis=0), axis=1) + 1e-12
+    at = np.concatenate([[0], np.cumsum(legs)])
+    where = np.linspace(0, at[-1], frames)
+    pick = lambda values: np.stack([np.interp(where, at, v) for v in np.atleast_2d(values.T)],
+                                   axis=-1)
+    return [Camera(tuple(e), tuple(t), waypoints[0].up, float(f[0]))
+            for e, t, f in zip(pick(eyes), pick(targets), pick(fovs[:, None]))]
+
+
+def fly(solution: Solution, filename, waypoints, frames: int = 48, fps: float = 12,
+        **options) -> Path:
+    """Write a fly-through of ``solution`` along the waypoint cameras (see
+    :func:`path_cameras`); ``options`` go to :func:`prosim.render.render_frames`."""
+    images = render_frames(solution, path_cameras(waypoints, frames), **options)
+    return write(images, filename, fps)
 
 
 def orbit(solution: Solution, filename, frames: int = 36, degrees: float = 360.0,

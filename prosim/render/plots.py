@@ -1,7 +1,8 @@
 """Plots of solutions (matplotlib): convergence against time, and comparison panels.
 
 - :func:`convergence_plot`: residual (or unshot power) against seconds for one solution or
-  several side by side (solvers on one scene: who gets there first).
+  several side by side (solvers on one scene: who gets there first); :func:`error_plot`:
+  their error against a reference solution, state by state, against seconds.
 - :func:`comparison`: the same view under several solutions -- methods or solvers -- with,
   under each, the map of its error against a reference solution.
 """
@@ -50,6 +51,36 @@ def convergence_plot(solutions, filename, key: str = "residual") -> None:
     figure.tight_layout()
     figure.savefig(filename)
     plt.close(figure)
+
+
+def error_plot(solutions, reference: Solution, filename) -> dict:
+    """Error against time: for each solution (a Solution or a mapping name -> Solution, solved
+    with ``keep_states=True``), the area-weighted RMS of |L - L_ref| / L_white over its
+    recorded states against the seconds they were reached (L: luminance; L_white as in
+    :func:`comparison`). Returns name -> (seconds (s,), errors (s,))."""
+    patches = reference.patches
+    scale = KEY / auto_exposure(patches, reference.radiosity)
+    luminance = reference.radiosity @ LUMINANCE
+    weights = patches.areas / patches.areas.sum()
+    curves = {}
+    plt = _pyplot()
+    figure, axes = plt.subplots(figsize=(6, 3.6), dpi=100)
+    for name, solution in _named(solutions).items():
+        if not solution.states:
+            raise ValueError(f"{name!r} kept no states; solve with keep_states=True")
+        errors = np.array([np.sqrt(weights @ ((state @ LUMINANCE - luminance) / scale) ** 2)
+                           for state in solution.states])
+        seconds = np.asarray(solution.history["seconds"])[:len(errors)]
+        curves[name] = (seconds, errors)
+        axes.semilogy(seconds, np.maximum(errors, 1e-17), marker="o", markersize=3, label=name)
+    axes.set_xlabel("seconds")
+    axes.set_ylabel("RMS error against the reference\n(luminance / near-white)")
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend()
+    figure.tight_layout()
+    figure.savefig(filename)
+    plt.close(figure)
+    return curves
 
 
 def comparison(solutions: Mapping[str, Solution], reference: Solution, filename,

@@ -179,3 +179,31 @@ def test_comparison_panel_measures_each_solution_against_the_reference(cornell, 
     # a per-patch error map can be drawn on its own, with a bad one named
     with pytest.raises(ValueError, match="one per patch"):
         prosim.render(cornell, quantity=np.zeros(3))
+
+
+def test_a_fly_through_passes_its_waypoints_and_error_falls_with_time(cornell, tmp_path):
+    import imageio.v3 as iio
+
+    from prosim.render import error_plot, fly, path_cameras
+    a = Camera(eye=(0.1, 0.05, 0.3), target=(0.3, 0.5, 0.3), fov=60)
+    b = Camera(eye=(0.45, 0.05, 0.3), target=(0.3, 0.5, 0.2), fov=50)
+    c = Camera(eye=(0.45, 0.3, 0.45), target=(0.1, 0.5, 0.1), fov=70)
+    cameras = path_cameras([a, b, c], frames=5)
+    assert cameras[0] == a and cameras[-1] == c          # it starts and ends at the waypoints
+    # the eye moves at a constant speed along the legs: the middle frame is half way
+    eyes = np.array([a.eye, b.eye, c.eye])
+    legs = np.linalg.norm(np.diff(eyes, axis=0), axis=1)
+    half = legs.sum() / 2
+    first = half <= legs[0]
+    expected = eyes[0] + (eyes[1] - eyes[0]) * half / legs[0] if first else \
+        eyes[1] + (eyes[2] - eyes[1]) * (half - legs[0]) / legs[1]
+    assert np.allclose(path_cameras([a, b, c], frames=3)[1].eye, expected)
+    frames = iio.imread(fly(cornell, tmp_path / "fly.gif", [a, b, c], frames=5, size=(64, 48)),
+                        index=None)
+    assert len(frames) == 5
+    patches = cornell.patches
+    F = prosim.form_factors(patches, "hemicube", resolution=32)
+    runs = {n: prosim.solve(patches, F, n, tol=1e-6, keep_states=True) for n in ("jacobi", "cg")}
+    curves = error_plot(runs, cornell, tmp_path / "error.png")
+    for seconds, errors in curves.values():
+        assert errors[-1] < 1e-4 < errors[0] and np.all(np.diff(seconds) >= 0)
