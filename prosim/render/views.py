@@ -125,7 +125,7 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
     meshes = []                                  # (mesh, field, how its values are made)
     if shading == "gouraud":
-        points, cells, point_values = _bilinear_mesh(patches, values, subdivisions)
+        points, cells, _ = _bilinear_mesh(patches, values, subdivisions)
         mesh = pv.PolyData(points, faces=cells)
         meshes.append((mesh, "point", lambda v: _bilinear_mesh(patches, v, subdivisions)[2]))
         # under it, the same surface shaded linearly and pushed back a little: where a quad's
