@@ -4,15 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..records import Camera, Patches
-
-
-def _pyvista():
-    try:
-        import pyvista as pv
-    except ImportError as exc:  # soft edge: rendering is an extra
-        raise ImportError("preview needs pyvista: pip install pyvista") from exc
-    pv.OFF_SCREEN = True
-    return pv
+from .views import _pyvista
 
 
 def material_colours(patches: Patches) -> np.ndarray:
