@@ -106,3 +106,73 @@ def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: fl
                     solution.parameters, solution.steps, solution.converged, solution.seconds,
                     solution.history, patches=elements, irradiance=arriving)
     return Substructured(solution, fine, fe)
+
+
+@dataclass(frozen=True)
+class Refined:
+    """What :func:`refine` gives: the final hierarchy and substructured solution, and per
+    round the element count and how many elements were split."""
+
+    hierarchy: Hierarchy
+    result: Substructured
+    rounds: tuple
+
+
+def contrast(elements, radiosity: np.ndarray, white: float) -> np.ndarray:
+    """(m,) float: for each element, the largest difference of luminance between the
+    elements of its own region that share one of its corners, over ``white`` (the luminance
+    shown near white): how much the light changes across it."""
+    from .render.tonemap import LUMINANCE
+
+    luminance = radiosity @ LUMINANCE
+    corners = elements.corners
+    used = corners >= 0
+    owner = np.broadcast_to(np.arange(elements.n)[:, None], corners.shape)[used]
+    keys = np.stack([corners[used], elements.region[owner]], axis=1)
+    _, group = np.unique(keys, axis=0, return_inverse=True)
+    group = group.ravel()
+    high = np.full(group.max() + 1, -np.inf)
+    low = np.full(group.max() + 1, np.inf)
+    np.maximum.at(high, group, luminance[owner])
+    np.minimum.at(low, group, luminance[owner])
+    spread = np.zeros(elements.n)
+    np.maximum.at(spread, owner, high[group] - low[group])
+    return spread / white
+
+
+def refine(patches, method="hemicube", threshold: float = 0.05, max_depth: int = 3,
+           budget: int | None = None, solver: str = "auto", progress: bool = False) -> Refined:
+    """The adaptive loop: solve, split the elements across which the light changes by more
+    than ``threshold`` (of near-white luminance, see :func:`contrast`), compute the new
+    elements' factors only, solve again; until nothing is split, ``max_depth`` levels, or
+    ``budget`` elements."""
+    from .formfactors import get_method
+    from .render.tonemap import KEY, auto_exposure
+
+    if not threshold > 0:
+        raise ValueError(f"threshold is {threshold}; give a positive fraction, e.g. 0.05")
+    method = get_method(method) if isinstance(method, str) else method
+    tree = Hierarchy.of(patches)
+    factors = element_factors(tree, method)
+    rounds = []
+    while True:
+        result = substructure(tree, method, solver, factors=factors)
+        elements = result.elements.patches
+        white = KEY / auto_exposure(elements, result.elements.radiosity)
+        leaves = tree.leaves
+        split = leaves[(contrast(elements, result.elements.radiosity, white) > threshold)
+                       & (tree.level[leaves] < max_depth)]
+        if budget is not None:
+            split = split[:max(0, (budget - len(leaves)) // 3)]
+        rounds.append((len(leaves), len(split)))
+        if progress:
+            print(f"refine: {len(leaves)} elements, {len(split)} to split", flush=True)
+        if not len(split):
+            return Refined(tree, result, tuple(rounds))
+        finer = tree.subdivide(split)
+        new_leaves = finer.leaves
+        kept = np.isin(new_leaves, leaves)
+        rows = np.zeros((len(new_leaves), patches.n))
+        rows[kept] = factors[np.searchsorted(leaves, new_leaves[kept])]
+        rows[~kept] = element_factors(finer, method, rows=np.flatnonzero(~kept))
+        tree, factors = finer, rows

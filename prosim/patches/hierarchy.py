@@ -12,6 +12,7 @@ side has a twin element on the other.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,9 +73,11 @@ class Hierarchy:
         sides = np.flatnonzero(p.twin[self.patch[leaves]] >= 0)
         if len(sides):
             twin[sides] = _twins(self, leaves, sides)
-        return Patches.from_corners(self.vertices, self.corners[leaves], p.material[self.patch[leaves]],
-                                    p.materials, p.source_face[self.patch[leaves]],
-                                    p.region[self.patch[leaves]], name=p.name, twin=twin)
+        elements = Patches.from_corners(self.vertices, self.corners[leaves],
+                                        p.material[self.patch[leaves]], p.materials,
+                                        p.source_face[self.patch[leaves]],
+                                        p.region[self.patch[leaves]], name=p.name, twin=twin)
+        return dataclasses.replace(elements, camera=p.camera)
 
     def subdivide(self, nodes) -> "Hierarchy":
         """Split the given leaf nodes (and their sheet twins) into four children each."""

@@ -5,6 +5,7 @@ import pytest
 import prosim
 from prosim.adaptive import element_factors, substructure
 from prosim.errors import MeshError
+from prosim.formfactors import get_method
 from prosim.patches.hierarchy import Hierarchy
 
 
@@ -25,6 +26,7 @@ def test_subdivision_conserves_area_material_and_closure(pyramid):
     assert np.array_equal(elements.material, pyramid.material[patch])
     assert np.array_equal(elements.region, pyramid.region[patch])
     assert np.allclose(elements.normals, pyramid.normals[patch], atol=1e-12)
+    assert elements.camera == pyramid.camera              # renders take the scene's view
     # the sides of the sheet split together and stay paired
     sides = elements.twin >= 0
     assert sides.sum() == (pyramid.twin[patch] >= 0).sum()
@@ -56,7 +58,7 @@ def test_substructuring_in_a_furnace_and_its_consistency():
     # the patches' radiosity is the area mean of their elements' (exactly, by construction)
     pyramid = prosim.make_patches(prosim.load_scene("hollow_pyramid"), max_edge=0.8)
     tree = Hierarchy.of(pyramid).uniform(1)
-    result = substructure(tree, prosim.formfactors.get_method("hemicube", resolution=16))
+    result = substructure(tree, get_method("hemicube", resolution=16))
     mean = tree.node_values(result.elements.radiosity)[:pyramid.n]
     assert np.allclose(mean, result.patches.radiosity, rtol=1e-10)
     walls = result.elements.patches.material == \
@@ -64,7 +66,32 @@ def test_substructuring_in_a_furnace_and_its_consistency():
     assert result.elements.radiosity[walls].min() > 0       # through the sheet, as before
     # element factors to whole patches do not depend on how the receivers are cut
     finer = tree.subdivide(tree.leaves[tree.patch[tree.leaves] != 0])
-    analytic = prosim.formfactors.get_method("analytic")
+    analytic = get_method("analytic")
     first = element_factors(tree, analytic, rows=np.arange(4))
     again = element_factors(finer, analytic, rows=np.arange(4))
     assert np.allclose(first, again, rtol=1e-6, atol=1e-9)
+
+
+def test_refining_splits_where_the_light_changes_and_nowhere_else():
+    from prosim.adaptive import contrast, refine
+
+    furnace = prosim.make_patches(prosim.load_scene("furnace"), max_edge=0.5)
+    # uniform light: nothing to split (one round, no element added)
+    assert refine(furnace, "hemicube", threshold=1e-3).rounds == ((furnace.n, 0),)
+    room = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
+    method = get_method("hemicube", resolution=16)
+    refined = refine(room, method, threshold=0.1, max_depth=2)
+    tree = refined.hierarchy
+    counts, splits = np.array(refined.rounds).T
+    assert splits[-1] == 0 and counts[-1] > room.n and tree.level.max() <= 2
+    # the elements left coarse are those across which the light hardly changes
+    final = refined.result.elements
+    from prosim.render.tonemap import KEY, auto_exposure
+    white = KEY / auto_exposure(final.patches, final.radiosity)
+    coarse = tree.level[tree.leaves] < 2
+    assert contrast(final.patches, final.radiosity, white)[coarse].max() <= 0.1
+    # the budget holds
+    small = refine(room, method, threshold=0.01, max_depth=3, budget=600)
+    assert len(small.hierarchy.leaves) <= 600 + 3 * 4
+    with pytest.raises(ValueError, match="threshold"):
+        refine(room, method, threshold=0)
