@@ -76,6 +76,17 @@ def test_two_facing_patches_in_closed_form():
         assert np.allclose(B[0], b1, rtol=1e-10) and np.allclose(B[1], b2, rtol=1e-10), name
 
 
+def _reciprocal(rng, areas, largest_row):
+    """(n, n) random factors with A_i F_ij = A_j F_ji and F_ii = 0, divided by
+    max(``largest_row``, their largest row sum): every row sums to at most 1."""
+    n = len(areas)
+    exchange = rng.uniform(0, 1, (n, n))
+    exchange = (exchange + exchange.T) / 2
+    np.fill_diagonal(exchange, 0)
+    F = exchange / areas[:, None]
+    return F / max(largest_row, F.sum(axis=1).max())
+
+
 @st.composite
 def problems(draw):
     """Random well-posed systems: a reciprocal exchange matrix with row sums below 1."""
@@ -83,11 +94,7 @@ def problems(draw):
     seed = draw(st.integers(0, 2 ** 31))
     rng = np.random.default_rng(seed)
     areas = rng.uniform(0.2, 2.0, n)
-    exchange = rng.uniform(0, 1, (n, n))
-    exchange = (exchange + exchange.T) / 2
-    np.fill_diagonal(exchange, 0)
-    F = exchange / areas[:, None]
-    F /= max(1.0, F.sum(axis=1).max()) * rng.uniform(1.0, 1.5)
+    F = _reciprocal(rng, areas, largest_row=1.0) / rng.uniform(1.0, 1.5)
     rho = rng.uniform(0, 0.95, (n, 3))
     emission = np.zeros((n, 3))
     emission[rng.integers(n)] = rng.uniform(0.5, 2, 3)
@@ -309,11 +316,7 @@ def test_progressive_without_a_matrix_sends_light_through_sheets():
 def _random_factors(n, rho, seed=0):
     rng = np.random.default_rng(seed)
     areas = rng.uniform(0.5, 1.5, n)
-    exchange = rng.uniform(0, 1, (n, n))
-    exchange = (exchange + exchange.T) / 2
-    np.fill_diagonal(exchange, 0)
-    F = exchange / areas[:, None]
-    F /= F.sum(axis=1).max()
+    F = _reciprocal(rng, areas, largest_row=0.0)       # the fullest row sums to 1
     emission = np.zeros((n, 3))
     emission[0] = 1
     patches = _patches_for(areas, np.full((n, 3), rho), emission)
