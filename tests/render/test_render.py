@@ -207,3 +207,18 @@ def test_a_fly_through_passes_its_waypoints_and_error_falls_with_time(cornell, t
     curves = error_plot(runs, cornell, tmp_path / "error.png")
     for seconds, errors in curves.values():
         assert errors[-1] < 1e-4 < errors[0] and np.all(np.diff(seconds) >= 0)
+
+
+def test_the_facets_of_a_curved_surface_shade_as_one_surface():
+    from prosim.render.vertices import smoothing_groups
+    patches = prosim.make_patches(prosim.load_scene("ball_on_pedestal"))
+    ball = patches.material == [m.name for m in patches.materials].index("ball")
+    groups = smoothing_groups(patches)
+    faces = patches.source_face
+    # every patch of one B-rep face is in one group, even where the facets are many regions
+    for face in np.unique(faces[ball]):
+        assert len(np.unique(groups[faces == face])) == 1
+    assert len(np.unique(patches.region[ball])) > len(np.unique(groups[ball]))
+    # walls still keep to themselves: a room's six walls are six groups
+    room = prosim.make_patches(prosim.load_scene("furnace"), max_edge=0.5)
+    assert len(np.unique(smoothing_groups(room))) == 6
