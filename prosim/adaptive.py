@@ -14,15 +14,18 @@ system as large as their number. The element-to-patch factor F_ej is the element
 form factors to every element, summed over each patch's elements: it does not depend on how
 the receiving patch is cut, so rows computed at one subdivision stay valid at the next.
 
-This is the first part of the adaptive loop (issue 6): the subdivision criterion, the loop
-and its benchmark come next.
+:func:`refine` is the adaptive loop: split where the light changes, compute the new
+elements' rows only, solve again. :func:`mesh_error` measures a mesh against a finer one
+(``prosim bench adaptive``).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import sparse
 
+from .errors import MeshError
 from .patches.hierarchy import Hierarchy
 from .records import FormFactors, Solution
 
@@ -39,15 +42,30 @@ class Substructured:
         The elements' radiosities (on ``hierarchy.elements()``: render this one).
     element_factors : (m, n) float
         F_ej, from every element to every patch.
+    patch_factors : FormFactors
+        The patches' F_ij gathered from them (what the patches' system was solved with).
     """
 
     patches: Solution
     elements: Solution
     element_factors: np.ndarray
+    patch_factors: FormFactors
 
 
-def element_factors(hierarchy: Hierarchy, method, rows=None) -> np.ndarray:
-    """(m, n) F_ej from elements (``rows``: leaf positions, default all) to whole patches."""
+def element_factors(hierarchy: Hierarchy, method, rows=None,
+                    exact_where_visible: bool = True) -> np.ndarray:
+    """(m, n) F_ej from elements (``rows``: leaf positions, default all) to whole patches.
+
+    Each element's row comes from ``method`` over all the elements, summed over each
+    patch's. With ``exact_where_visible`` (Baum et al.'s hybrid, here between an element and
+    a whole patch), where the patch is in plain view of the element's centre (shadow rays to
+    its centre and inset corners all clear) and either emits or the method found it to
+    matter (F_ej > 1e-3), F_ej is Lambert's exact point-to-polygon factor instead, and the
+    row's other entries are scaled to keep its sum. Without
+    it, a hemicube's aliasing (a few per cent of F at resolution 32, a pattern that moves
+    with each element's centre) would be most of what finer elements change: it is the
+    noise the subdivision criterion would chase.
+    """
     from .formfactors import get_method
 
     method = get_method(method) if isinstance(method, str) else method
@@ -62,8 +80,40 @@ def element_factors(hierarchy: Hierarchy, method, rows=None) -> np.ndarray:
         for j in range(len(block)):
             out[start + j] = np.bincount(patch, weights=to_elements[j],
                                          minlength=hierarchy.patches.n)
+        if exact_where_visible:
+            out[start:start + len(block)] = _exact_where_visible(
+                hierarchy.patches, elements, block, out[start:start + len(block)])
         start += len(block)
     return out
+
+
+def _exact_where_visible(patches, elements, block, rows):
+    """``rows`` (b, n) with the pairs that matter and are in plain view made exact."""
+    from .formfactors.hybrid import wholly_visible
+    from .formfactors.polygons import point_to_polygon
+
+    emits = patches.emission.max(axis=1) > 0
+    # every emitter (a small one far off may fall between a hemicube's cells, or fill one)
+    # and whatever else the method found to matter
+    r, j = np.nonzero((rows > 1e-3) | emits[None, :])
+    if not len(r):
+        return rows
+    x, normal = elements.centroids[block][r], elements.normals[block][r]
+    exact = point_to_polygon(x, normal, patches.polygons(j))
+    facing = exact > 0
+    r, j, x, normal, exact = r[facing], j[facing], x[facing], normal[facing], exact[facing]
+    clear = wholly_visible(patches, x, normal, j, 1, 1.0)[:, 0]
+    r, j, exact = r[clear], j[clear], exact[clear]
+    # the cells a method gave a small lamp too many (or too few) belong to what lies around
+    # it: the rest of the row takes them up in proportion, so the row keeps its sum (1 in a
+    # closed scene) and no light is lost or made
+    made = np.zeros_like(rows)
+    made[r, j] = exact
+    kept = np.where(made > 0, 0.0, rows)
+    left = kept.sum(axis=1)
+    scale = np.divide(np.maximum(rows.sum(axis=1) - made.sum(axis=1), 0.0), left,
+                      out=np.ones_like(left), where=left > 0)
+    return made + kept * scale[:, None]
 
 
 def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: float = 1e-9,
@@ -79,8 +129,10 @@ def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: fl
     factors : (m, n) float, optional
         F_ej already computed (see :func:`element_factors`).
     """
+    from .formfactors import get_method
     from .solvers import solve
 
+    method = get_method(method) if isinstance(method, str) else method
     patches, elements = hierarchy.patches, hierarchy.elements()
     if (patches.transmittance.max(axis=1)[patches.twin < 0] > 0).any():
         raise NotImplementedError("substructuring handles transmission through sheets "
@@ -89,12 +141,13 @@ def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: fl
     fe = element_factors(hierarchy, method) if factors is None else np.asarray(factors)
     patch = hierarchy.patch[hierarchy.leaves]
     areas = elements.areas
-    coarse = np.zeros((patches.n, patches.n))
-    np.add.at(coarse, patch, areas[:, None] * fe)
-    coarse /= patches.areas[:, None]
+    # F_ij = sum over i's elements of A_e F_ej / A_i, as one sparse (n, m) product
+    gather = sparse.csr_matrix((areas / patches.areas[patch], (patch, np.arange(len(patch)))),
+                               shape=(patches.n, len(patch)))
+    coarse = np.asarray(gather @ fe)
     back = coarse[np.maximum(patches.twin, 0)] * (patches.twin >= 0)[:, None] \
         if (patches.twin >= 0).any() else None
-    F = FormFactors(coarse, patches.areas, f"{getattr(method, 'name', method)} (by elements)",
+    F = FormFactors(coarse, patches.areas, f"{method.name} (by elements)", method.parameters(),
                     back=back)
     solution = solve(patches, F, solver, tol=tol)
     arriving = fe @ solution.radiosity                                     # (m, 3)
@@ -105,30 +158,35 @@ def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: fl
     fine = Solution(radiosity, areas, f"substructured ({solution.solver})",
                     solution.parameters, solution.steps, solution.converged, solution.seconds,
                     solution.history, patches=elements, irradiance=arriving)
-    return Substructured(solution, fine, fe)
+    return Substructured(solution, fine, fe, F)
 
 
 @dataclass(frozen=True)
 class Refined:
-    """What :func:`refine` gives: the final hierarchy and substructured solution, and per
-    round the element count and how many elements were split."""
+    """What :func:`refine` gives: the final hierarchy and substructured solution, per round
+    the element count and how many elements were split, and the threshold it ran to."""
 
     hierarchy: Hierarchy
     result: Substructured
     rounds: tuple
+    threshold: float
 
 
 def contrast(elements, radiosity: np.ndarray, white: float) -> np.ndarray:
     """(m,) float: for each element, the largest difference of luminance between the
-    elements of its own region that share one of its corners, over ``white`` (the luminance
-    shown near white): how much the light changes across it."""
+    elements of its own smoothing group (its planar region, or the facets of one curved
+    face; see :func:`prosim.render.vertices.smoothing_groups`) that share one of its
+    corners, over ``white`` (the luminance shown near white): how much the light changes
+    across it. An element with no such neighbour gets inf: nothing tells how the light
+    changes across it, so it is split once to find out."""
     from .render.tonemap import LUMINANCE
+    from .render.vertices import smoothing_groups
 
     luminance = radiosity @ LUMINANCE
     corners = elements.corners
     used = corners >= 0
     owner = np.broadcast_to(np.arange(elements.n)[:, None], corners.shape)[used]
-    keys = np.stack([corners[used], elements.region[owner]], axis=1)
+    keys = np.stack([corners[used], smoothing_groups(elements)[owner]], axis=1)
     _, group = np.unique(keys, axis=0, return_inverse=True)
     group = group.ravel()
     high = np.full(group.max() + 1, -np.inf)
@@ -137,20 +195,24 @@ def contrast(elements, radiosity: np.ndarray, white: float) -> np.ndarray:
     np.minimum.at(low, group, luminance[owner])
     spread = np.zeros(elements.n)
     np.maximum.at(spread, owner, high[group] - low[group])
-    return spread / white
+    sharing = np.bincount(group, minlength=group.max() + 1)[group]     # elements per corner
+    alone = np.bincount(owner, weights=sharing > 1, minlength=elements.n) == 0
+    return np.where(alone, np.inf, spread / white)
 
 
-def refine(patches, method="hemicube", threshold: float = 0.05, max_depth: int = 3,
-           budget: int | None = None, solver: str = "auto", progress: bool = False) -> Refined:
+def refine(patches, method="hemicube", threshold: float = 0.1, max_depth: int = 3,
+           budget: int | None = None, solver: str = "auto", progress: bool = False,
+           min_edge: float = 0.0) -> Refined:
     """The adaptive loop: solve, split the elements across which the light changes by more
     than ``threshold`` (of near-white luminance, see :func:`contrast`), compute the new
     elements' factors only, solve again; until nothing is split, ``max_depth`` levels, or
-    ``budget`` elements."""
+    ``budget`` elements. Elements whose longest edge is ``min_edge`` or less stay whole."""
     from .formfactors import get_method
     from .render.tonemap import KEY, auto_exposure
 
     if not threshold > 0:
-        raise ValueError(f"threshold is {threshold}; give a positive fraction, e.g. 0.05")
+        raise MeshError(f"refine: threshold is {threshold}; give a positive fraction of "
+                        "white, e.g. 0.1")
     method = get_method(method) if isinstance(method, str) else method
     tree = Hierarchy.of(patches)
     factors = element_factors(tree, method)
@@ -160,15 +222,18 @@ def refine(patches, method="hemicube", threshold: float = 0.05, max_depth: int =
         elements = result.elements.patches
         white = KEY / auto_exposure(elements, result.elements.radiosity)
         leaves = tree.leaves
-        split = leaves[(contrast(elements, result.elements.radiosity, white) > threshold)
-                       & (tree.level[leaves] < max_depth)]
-        if budget is not None:
-            split = split[:max(0, (budget - len(leaves)) // 3)]
+        change = contrast(elements, result.elements.radiosity, white)
+        candidates = np.flatnonzero((change > threshold) & (tree.level[leaves] < max_depth)
+                                    & (tree.longest_edges()[leaves] > min_edge * (1 + 1e-9)))
+        if budget is not None:      # the largest changes first; a split adds 3 elements
+            candidates = candidates[np.argsort(-change[candidates], kind="stable")]
+            candidates = candidates[:max(0, (budget - len(leaves)) // 3)]
+        split = leaves[candidates]
         rounds.append((len(leaves), len(split)))
         if progress:
             print(f"refine: {len(leaves)} elements, {len(split)} to split", flush=True)
         if not len(split):
-            return Refined(tree, result, tuple(rounds))
+            return Refined(tree, result, tuple(rounds), threshold)
         finer = tree.subdivide(split)
         new_leaves = finer.leaves
         kept = np.isin(new_leaves, leaves)
@@ -176,3 +241,44 @@ def refine(patches, method="hemicube", threshold: float = 0.05, max_depth: int =
         rows[kept] = factors[np.searchsorted(leaves, new_leaves[kept])]
         rows[~kept] = element_factors(finer, method, rows=np.flatnonzero(~kept))
         tree, factors = finer, rows
+
+
+def mesh_error(tree: Hierarchy, radiosity: np.ndarray, reference: Hierarchy,
+               reference_radiosity: np.ndarray, shading: str = "flat",
+               clip: float | None = None) -> tuple[float, float]:
+    """RMS and max error of the elements' radiosity against a finer ``reference`` (a
+    hierarchy of the same patches split wherever ``tree`` is), at the reference's element
+    centres.
+
+    ``shading="flat"``: each element's radiosity held constant over it (the patch
+    radiosity); ``"gouraud"``: interpolated from its vertices, as the picture shows it.
+    Errors are luminance differences (both luminances first clipped at ``clip`` if given:
+    a picture's white, above which it shows no difference) over the reference's area-mean
+    luminance of the surfaces that do not emit; RMS is area-weighted over the reference's
+    elements.
+
+    Parameters
+    ----------
+    radiosity : (m, 3) float
+        On ``tree.leaves``.
+    reference_radiosity : (m', 3) float
+        On ``reference.leaves``.
+    """
+    from .render.tonemap import LUMINANCE
+    from .render.vertices import shaded_values
+
+    owner = tree.locate(reference)
+    fine = reference.elements()
+    if shading == "flat":
+        values = np.asarray(radiosity)[owner]
+    elif shading == "gouraud":
+        values = shaded_values(tree.elements(), radiosity, owner, fine.centroids)
+    else:
+        raise ValueError(f"mesh_error: shading is {shading!r}; give 'flat' or 'gouraud'")
+    clip = np.inf if clip is None else clip
+    difference = np.minimum(values @ LUMINANCE, clip) - \
+        np.minimum(reference_radiosity @ LUMINANCE, clip)
+    dark = fine.emission.max(axis=1) == 0
+    scale = (fine.areas[dark] @ (reference_radiosity[dark] @ LUMINANCE)) / fine.areas[dark].sum()
+    rms = np.sqrt(fine.areas @ difference ** 2 / fine.areas.sum())
+    return float(rms / scale), float(np.abs(difference).max() / scale)

@@ -81,7 +81,8 @@ def cmd_formfactors(args):
 def cmd_run(args):
     from .run import run
     run(args.scene, args.out, method=args.method, solver=args.solver, patch_size=args.patch_size,
-        params=_params(args.param), knobs=_params(args.knob), force=args.force)
+        params=_params(args.param), knobs=_params(args.knob), force=args.force,
+        adaptive=args.adaptive)
 
 
 def cmd_bench(args):
@@ -127,9 +128,12 @@ def main(argv=None):
                    help="scene parameter (repeatable)")
     r.add_argument("--out", default=None, help="output folder (default prosim-out/SCENE)")
     r.add_argument("--force", action="store_true", help="overwrite an earlier run in --out")
+    r.add_argument("--adaptive", type=float, nargs="?", const=0.1, default=None,
+                   metavar="THRESHOLD", help="substructure and refine where the light changes "
+                   "by more than THRESHOLD of white (default 0.1)")
     r.set_defaults(func=cmd_run)
     b = sub.add_parser("bench", help="benchmarks that print figures")
-    b.add_argument("what", choices=["scenes", "formfactors", "solvers"])
+    b.add_argument("what", choices=["scenes", "formfactors", "solvers", "adaptive"])
     b.add_argument("--quick", action="store_true", help="fewer repeats")
     b.set_defaults(func=cmd_bench)
     args = parser.parse_args(argv)

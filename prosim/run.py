@@ -1,7 +1,9 @@
 """``prosim run``: the whole job on one scene, written to a folder with a short report.
 
 load -> mesh -> form factors -> solve -> render, each stage timed and its memory peak taken,
-with a progress display for the long ones. The folder gets:
+with a progress display for the long ones. With ``adaptive`` (a threshold), form factors and
+solve make one stage, :func:`prosim.adaptive.refine`: the patches shoot, elements split where
+the light changes, and the pictures show the elements. The folder gets:
 
 - ``solution.npz``: the radiosities with their patches (``Solution.load`` reads it back, and
   any number of new views can be drawn from it without solving again);
@@ -22,7 +24,7 @@ OUTPUTS = ("solution.npz", "gouraud.png", "flat_wireframe.png", "convergence.png
 
 def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         patch_size: float | None = None, params=None, knobs=None, force: bool = False,
-        progress: bool = True, size=(800, 600)) -> dict:
+        progress: bool = True, size=(800, 600), adaptive: float | None = None) -> dict:
     """Run the pipeline on a scene and write the pictures and report into ``out``.
 
     Parameters
@@ -38,6 +40,8 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         Target patch edge length (default: the scene's, see ``make_patches``).
     params, knobs : mapping, optional
         Scene parameters; form-factor method parameters.
+    adaptive : float, optional
+        Refine adaptively to this threshold (see :func:`prosim.adaptive.refine`).
 
     Returns
     -------
@@ -69,9 +73,19 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
 
     scene = stage("load", lambda: load_scene(scene_name, **dict(params or {})))
     patches = stage("mesh", lambda: make_patches(scene, max_edge=patch_size))
-    F = stage("form factors", lambda: form_factors(patches, method, progress=progress,
-                                                   **dict(knobs or {})))
-    solution = stage("solve", lambda: solve(patches, F, solver, progress=progress))
+    refined = None
+    if adaptive is None:
+        F = stage("form factors", lambda: form_factors(patches, method, progress=progress,
+                                                       **dict(knobs or {})))
+        solution = stage("solve", lambda: solve(patches, F, solver, progress=progress))
+    else:
+        from .adaptive import refine
+        from .formfactors import get_method
+
+        refined = stage("refine", lambda: refine(
+            patches, get_method(method, **dict(knobs or {})), threshold=adaptive,
+            solver=solver, progress=progress))
+        F, solution = refined.result.patch_factors, refined.result.elements
     files = {name: out / name for name in OUTPUTS}
 
     def pictures():
@@ -82,25 +96,30 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         convergence_plot(solution, files["convergence.png"], "residual")
 
     stage("render", pictures)
-    files["report.md"].write_text(_report(scene, patches, F, solution, stages))
+    files["report.md"].write_text(_report(scene, patches, F, solution, stages, refined))
     if progress:
         print(f"wrote {out}/: {', '.join(OUTPUTS)}")
     return {"folder": out, "files": files, "stages": stages, "solution": solution}
 
 
-def _report(scene, patches, F, solution, stages) -> str:
+def _report(scene, patches, F, solution, stages, refined=None) -> str:
     mib = lambda b: "-" if b is None else f"{b / 2 ** 20:.0f}"
     rows = "\n".join(f"| {name} | {seconds:.2f} | {mib(memory)} |"
                      for name, (seconds, memory) in stages.items())
     chosen = solution.parameters.get("auto")
     power = solution.power()
+    mesh = f"{patches.n} patches"
+    if refined is not None:
+        counts = ", ".join(f"{m} ({k} split)" for m, k in refined.rounds)
+        mesh = (f"{patches.n} patches shoot, {solution.patches.n} elements receive "
+                f"(adaptive, threshold {refined.threshold:g}; elements per round: {counts})")
     return f"""# {scene.name}: radiosity
 
 ![Gouraud shading, the scene's camera](gouraud.png)
 
 ![The patches, flat: one radiosity each](flat_wireframe.png)
 
-- {patches.n} patches; form factors `{F.method}` {dict(F.parameters)}; row sums
+- {mesh}; form factors `{F.method}` {dict(F.parameters)}; row sums
   {F.row_sums().min():.4f} .. {F.row_sums().max():.4f}
 - solver `{solution.solver}`{f' (auto: {chosen})' if chosen else ''}: {solution.steps} steps,
   residual {solution.history['residual'][-1]:.1e}, {'converged' if solution.converged else 'NOT converged'}

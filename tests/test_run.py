@@ -31,3 +31,21 @@ def test_run_never_overwrites_an_earlier_run(tmp_path, capsys):
     assert main(["run", "furnace", "--out", str(out), "-k", "resolution=16", "--force",
                  "--solver", "jacobi"]) == 0
     assert "`jacobi`" in (out / "report.md").read_text()
+
+
+def test_run_adaptive_refines_and_shows_the_elements(tmp_path):
+    from prosim import Solution
+
+    out = tmp_path / "cube"
+    assert main(["run", "cube_in_cube", "--out", str(out), "-k", "resolution=16",
+                 "--adaptive", "0.2"]) == 0
+    solution = Solution.load(out / "solution.npz")
+    report = (out / "report.md").read_text()
+    patches = int(report.split(" patches shoot")[0].split()[-1])
+    assert solution.patches.n > patches            # the saved solution is the elements'
+    assert f"{solution.patches.n} elements receive" in report and "threshold 0.2" in report
+    assert "| refine |" in report
+    # the light leaving all surfaces is what a plain solve on the patches finds
+    plain = run("cube_in_cube", tmp_path / "plain", knobs={"resolution": 16}, progress=False,
+                size=(80, 60))["solution"]
+    assert solution.power() == pytest.approx(plain.power(), rel=0.03)

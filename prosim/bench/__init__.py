@@ -41,7 +41,8 @@ def bench_scenes(quick=False):
 
 
 def run(what: str, quick: bool = False):
+    from .adaptive import bench_adaptive
     from .formfactors import bench_formfactors
     from .solvers import bench_solvers
     {"scenes": bench_scenes, "formfactors": bench_formfactors,
-     "solvers": bench_solvers}[what](quick=quick)
+     "solvers": bench_solvers, "adaptive": bench_adaptive}[what](quick=quick)

@@ -90,24 +90,24 @@ class Hybrid(FormFactorMethod):
                 visible = np.where(exact > 0, np.clip(seen / exact, 0, 1), 0.0)
             # the cell counts alias (a few per cent either way): where shadow rays to the
             # other patch's centre and corners are all clear, it is wholly visible
-            clear = self._wholly_visible(patches, x, normal, j, p, facing)
+            clear = wholly_visible(patches, x, normal, j, p, facing)
             visible = np.where(clear, 1.0, visible)
             counts["shadow rays"] = int(clear.size * 5)
             out[r, j] = (weights[r] * exact * visible).sum(axis=1)
             counts["analytic pairs"] = len(r)
         return out, counts
 
-    @staticmethod
-    def _wholly_visible(patches, points, normals, j, p, facing):
-        """(pairs, p) bool: the centre and the (slightly inset) corners of patch j are all in
-        plain view of each point."""
-        vis = Visibility.of(patches)
-        poly = patches.polygons(j)
-        centre = patches.centroids[j][:, None, :]
-        targets = np.concatenate([centre, poly + 1e-3 * (centre - poly)], axis=1)  # (pairs, 5, 3)
-        targets = targets + vis.offset * patches.normals[j][:, None, :]
-        targets = np.repeat(targets, p, axis=0)                                  # (pairs * p, 5, 3)
-        origins = points + vis.offset * normals
-        clear = vis.unblocked(np.repeat(origins, 5, axis=0), targets.reshape(-1, 3),
-                              through_back_faces=facing < 0)
-        return clear.reshape(-1, p, 5).all(axis=2)
+
+def wholly_visible(patches, points, normals, j, p, facing):
+    """(pairs, p) bool: the centre and the (slightly inset) corners of patch j are all in
+    plain view of each point."""
+    vis = Visibility.of(patches)
+    poly = patches.polygons(j)
+    centre = patches.centroids[j][:, None, :]
+    targets = np.concatenate([centre, poly + 1e-3 * (centre - poly)], axis=1)  # (pairs, 5, 3)
+    targets = targets + vis.offset * patches.normals[j][:, None, :]
+    targets = np.repeat(targets, p, axis=0)                                  # (pairs * p, 5, 3)
+    origins = points + vis.offset * normals
+    clear = vis.unblocked(np.repeat(origins, 5, axis=0), targets.reshape(-1, 3),
+                          through_back_faces=facing < 0)
+    return clear.reshape(-1, p, 5).all(axis=2)

@@ -136,6 +136,51 @@ class Hierarchy:
             tree = tree.subdivide(tree.leaves)
         return tree
 
+    def until(self, max_edge: float) -> "Hierarchy":
+        """Leaves split until no edge is longer than ``max_edge`` (a uniform mesh of that
+        element size; patches already smaller stay whole)."""
+        if not max_edge > 0:
+            raise MeshError(f"until: max_edge is {max_edge}; give a positive length")
+        tree = self
+        while True:
+            leaves = tree.leaves
+            long = leaves[tree.longest_edges()[leaves] > max_edge * (1 + 1e-9)]
+            if not len(long):
+                return tree
+            tree = tree.subdivide(long)
+
+    def longest_edges(self) -> np.ndarray:
+        """(N,) float: every node's longest edge."""
+        corners = self.corners
+        following = np.where(np.roll(corners, -1, axis=1) >= 0, np.roll(corners, -1, axis=1),
+                             corners[:, :1])
+        used = corners >= 0
+        lengths = np.linalg.norm(self.vertices[np.maximum(corners, 0)] -
+                                 self.vertices[np.maximum(following, 0)], axis=2)
+        return np.where(used, lengths, 0.0).max(axis=1)
+
+    def locate(self, finer: "Hierarchy") -> np.ndarray:
+        """(m',) int: for each leaf of ``finer`` (a hierarchy of the same patches split at
+        least wherever this one is, such as a finer uniform mesh), the position in
+        ``self.leaves`` of the element that contains it."""
+        if finer.patches is not self.patches:
+            raise MeshError("locate: the two hierarchies must be built on the same patches")
+        position = np.full(len(self.corners), -1)
+        position[self.leaves] = np.arange(len(self.leaves))
+        owner = np.full(len(finer.corners), -1)
+        mine = theirs = np.arange(self.patches.n)
+        while len(mine):             # walk both trees down together (children in the same order)
+            leaf = self.children[mine, 0] < 0
+            owner[theirs[leaf]] = position[mine[leaf]]
+            mine, theirs = mine[~leaf], theirs[~leaf]
+            if (finer.children[theirs, 0] < 0).any():
+                raise MeshError("locate: this hierarchy is split where the finer one is not")
+            mine, theirs = self.children[mine].ravel(), finer.children[theirs].ravel()
+        for level in range(1, finer.level.max() + 1):   # below a leaf of ours: its owner
+            nodes = np.flatnonzero((finer.level == level) & (owner < 0))
+            owner[nodes] = owner[finer.parent[nodes]]
+        return owner[finer.leaves]
+
     def node_values(self, element_values: np.ndarray) -> np.ndarray:
         """(N, k): the elements' values (m, k, in ``leaves`` order) and, for every inner node,
         the area-weighted mean of its children's (a patch's radiosity is that of its

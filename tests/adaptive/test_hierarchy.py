@@ -95,3 +95,101 @@ def test_refining_splits_where_the_light_changes_and_nowhere_else():
     assert len(small.hierarchy.leaves) <= 600 + 3 * 4
     with pytest.raises(ValueError, match="threshold"):
         refine(room, method, threshold=0)
+
+
+def _edge_value(points, values, ring, x):
+    """The value linear along the edge of polygon ``ring`` (point indices) that holds x,
+    or None."""
+    ring = [k for k in ring if k >= 0]
+    for a, b in zip(ring, ring[1:] + ring[:1]):
+        pa, pb = points[a], points[b]
+        t = (x - pa) @ (pb - pa) / ((pb - pa) @ (pb - pa))
+        if -1e-12 <= t <= 1 + 1e-12 and np.linalg.norm(pa + t * (pb - pa) - x) < 1e-9:
+            return (1 - t) * values[a] + t * values[b]
+    return None
+
+
+def test_gouraud_is_continuous_where_split_elements_meet_whole_ones():
+    from prosim.render.vertices import vertex_radiosity
+
+    furnace = prosim.make_patches(prosim.load_scene("furnace"), max_edge=0.5)
+    tree = Hierarchy.of(furnace).uniform(1)
+    tree = tree.subdivide(tree.children[0])       # patch 0 twice split, its neighbours whole
+    elements = tree.elements()
+    values = np.random.default_rng(2).uniform(0, 1, (elements.n, 3))
+    points, corners, vertex_values = vertex_radiosity(elements, values)
+    leaves = tree.leaves
+    fine = np.flatnonzero(tree.patch[leaves] == 0)
+    whole = np.flatnonzero((tree.patch[leaves] != 0) &
+                           (elements.region == furnace.region[0]))
+    checked = 0
+    for w in whole:
+        ring = [k for k in corners[w] if k >= 0]
+        for a, b in zip(ring, ring[1:] + ring[:1]):
+            for s in np.linspace(0, 1, 9)[1:-1]:
+                x = (1 - s) * points[a] + s * points[b]
+                outside = (1 - s) * vertex_values[a] + s * vertex_values[b]
+                for f in fine:
+                    inside = _edge_value(points, vertex_values, list(corners[f]), x)
+                    if inside is not None:
+                        assert np.allclose(inside, outside, rtol=1e-12), (w, f, s)
+                        checked += 1
+                        break
+    assert checked >= 2 * 7                       # two whole neighbours share an edge with it
+
+
+def test_locate_finds_the_element_that_holds_each_finer_one(pyramid):
+    coarse = Hierarchy.of(pyramid).uniform(1)
+    coarse = coarse.subdivide(coarse.leaves[::4])
+    finer = Hierarchy.of(pyramid).uniform(3)
+    owner = coarse.locate(finer)
+    # the finer elements held by each element cover it exactly, in its patch
+    assert np.allclose(np.bincount(owner, weights=finer.elements().areas,
+                                   minlength=len(coarse.leaves)),
+                       coarse.elements().areas, rtol=1e-9)
+    assert np.array_equal(coarse.patch[coarse.leaves][owner], finer.patch[finer.leaves])
+    edges = Hierarchy.of(pyramid).until(0.1).longest_edges()
+    assert edges.max() > 0.1 and edges[Hierarchy.of(pyramid).until(0.1).leaves].max() <= 0.1
+    with pytest.raises(MeshError, match="split where"):
+        finer.locate(coarse)
+
+
+def test_adaptive_results_converge_to_the_uniform_reference_as_the_threshold_falls():
+    from prosim.adaptive import mesh_error, refine
+
+    room = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
+    method = get_method("hemicube", resolution=16)
+    fine = 0.2
+    reference = Hierarchy.of(room).until(fine)
+    exact = substructure(reference, method).elements.radiosity
+    errors, counts = [], []
+    for threshold in (0.4, 0.1, 0.02, 1e-9):
+        refined = refine(room, method, threshold=threshold, max_depth=64, min_edge=fine)
+        errors.append(mesh_error(refined.hierarchy, refined.result.elements.radiosity,
+                                 reference, exact))
+        counts.append(len(refined.hierarchy.leaves))
+    rms, top = np.array(errors).T
+    assert np.all(np.diff(rms) <= 1e-12) and np.all(np.diff(counts) >= 0)
+    assert rms[2] < 0.5 * rms[0]
+    # with no threshold left, the mesh is the reference's and so is the light, but for the
+    # hemicube's ties (a ray through an edge hits either side: the trees order them apart)
+    assert counts[-1] == len(reference.leaves) and rms[-1] < 1e-4 and top[-1] < 2e-3
+
+
+def test_element_factors_are_exact_where_a_patch_is_in_plain_view():
+    from prosim.formfactors.closed_forms import element_to_rectangle
+    from prosim.testing import unit_cube
+
+    cube = unit_cube(2)                                  # 0.5 x 0.5 patches
+    tree = Hierarchy.of(cube).uniform(1)
+    elements = tree.elements()
+    at = np.flatnonzero(np.linalg.norm(elements.centroids - [0.125, 0.125, 0], axis=1) < 1e-9)
+    above = np.flatnonzero(np.linalg.norm(cube.centroids - [0.25, 0.25, 1], axis=1) < 1e-9)
+    method = get_method("hemicube", resolution=4)                 # a coarse one: it aliases
+    plain = element_factors(tree, method, rows=at, exact_where_visible=False)[0]
+    exact = element_factors(tree, method, rows=at)[0]
+    # the patch overhead is four rectangles with a corner over the element's centre
+    closed = sum(element_to_rectangle(a, b, 1) for a in (0.125, 0.375) for b in (0.125, 0.375))
+    assert exact[above[0]] == pytest.approx(closed, rel=1e-9)
+    assert abs(plain[above[0]] - closed) > 1e-4          # what the hemicube alone gives
+    assert exact.sum() == pytest.approx(plain.sum(), rel=1e-12) == 1.0   # no light lost

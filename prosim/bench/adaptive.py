@@ -1,0 +1,149 @@
+"""``prosim bench adaptive``: adaptive subdivision against uniform meshes, error for error.
+
+Per scene, the same coarse patches shoot light in every run (substructuring); what changes
+is where the receiving elements are:
+
+* a *reference*: every patch split until no edge is longer than ``fine``;
+* *uniform* meshes: split until no edge is longer than 2 ``fine``, 4 ``fine`` ...;
+* *adaptive* meshes: :func:`prosim.adaptive.refine` at falling thresholds, never finer than
+  the finest uniform mesh (``min_edge`` = 2 ``fine``), so that the reference resolves both.
+
+Errors are :func:`prosim.adaptive.mesh_error` at the reference's element centres, of each
+mesh's radiosity held constant over each element (``flat``: the patch radiosity) and as
+Gouraud shading shows it (``gouraud``), RMS (area-weighted) and max of the luminance
+difference over the mean luminance of the surfaces that do not emit, with luminance clipped
+at the picture's white (what a picture can show). The last column is the flat RMS without
+the clip: it is dominated by a band a few centimetres wide where the lamps' edges, which
+stand out of the ceiling, light it from up close (up to 20 times the mean radiosity there),
+which no mesh here resolves. Time is everything from the hierarchy to the solved elements:
+factors, solves, and for adaptive every round.
+
+How converged the reference is: if the uniform meshes' errors fall as h^p, the reference's
+own error is about e(2 fine) / (2^p - 1); the observed p and that estimate are printed.
+Below some element size the hemicube's aliasing (a few per cent at resolution 32, a pattern
+that moves with each element's centre) is most of what is left, and no mesh removes it.
+"""
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+
+# scene: (patch size of the coarse mesh, reference element size); quick: a coarser reference
+CASES = {"angled_boxes": (1.0, 0.0625), "room": (1.25, 0.125)}
+QUICK_CASES = {"angled_boxes": (1.0, 0.25), "room": (1.25, 0.5)}
+THRESHOLDS = (0.4, 0.2, 0.1, 0.05, 0.025)
+PICTURED = 0.1          # the adaptive run drawn, beside the uniform mesh nearest its size
+
+
+def bench_adaptive(quick=False, out="prosim-bench/adaptive"):
+    from .. import load_scene, make_patches
+    from ..adaptive import mesh_error, refine, substructure
+    from ..formfactors import get_method
+    from ..patches.hierarchy import Hierarchy
+    from ..render.tonemap import KEY, auto_exposure
+
+    quick = quick or os.environ.get("PROSIM_QUICK") == "1"
+    method = get_method("hemicube", resolution=16 if quick else 32)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"prosim bench adaptive: hemicube {method.resolution}, {os.cpu_count()} cores; "
+          f"pictures in {out}/")
+    for scene_name, (base, fine) in (QUICK_CASES if quick else CASES).items():
+        patches = make_patches(load_scene(scene_name), max_edge=base)
+        root = Hierarchy.of(patches)
+        start = time.perf_counter()
+        reference_tree = root.until(fine)
+        reference = substructure(reference_tree, method).elements.radiosity
+        print(f"\n{scene_name}: {patches.n} patches shoot; reference: elements of edge <= "
+              f"{fine:g}, {len(reference_tree.leaves)} elements, "
+              f"{time.perf_counter() - start:.1f} s", flush=True)
+
+        white = KEY / auto_exposure(reference_tree.elements(), reference)
+
+        def error(tree, result):
+            """flat RMS, max, Gouraud RMS, max (clipped at white), flat RMS unclipped"""
+            b = result.elements.radiosity
+            return (*mesh_error(tree, b, reference_tree, reference, "flat", white),
+                    *mesh_error(tree, b, reference_tree, reference, "gouraud", white),
+                    mesh_error(tree, b, reference_tree, reference, "flat")[0])
+
+        print(f"{'mesh':18s} {'elements':>9s} {'seconds':>8s} {'flat rms':>9s} {'max':>7s} "
+              f"{'gouraud rms':>11s} {'max':>7s} {'unclipped rms':>13s}")
+
+        def line(label, tree, seconds, errors, extra=""):
+            print(f"{label:18s} {len(tree.leaves):9d} {seconds:8.2f} {errors[0]:9.4f} "
+                  f"{errors[1]:7.3f} {errors[2]:11.4f} {errors[3]:7.3f} {errors[4]:13.4f}"
+                  f"{extra}", flush=True)
+
+        uniform = []
+        h = 2 * fine
+        while h < 2 * base:
+            start = time.perf_counter()
+            tree = root.until(h)
+            result = substructure(tree, method)
+            seconds = time.perf_counter() - start
+            uniform.append((h, tree, result, seconds, *error(tree, result)))
+            line(f"uniform h={h:g}", tree, seconds, uniform[-1][4:])
+            h *= 2
+        adaptive = []
+        for threshold in THRESHOLDS:
+            start = time.perf_counter()
+            refined = refine(patches, method, threshold=threshold, max_depth=64,
+                             min_edge=2 * fine)
+            seconds = time.perf_counter() - start
+            adaptive.append((threshold, refined.hierarchy, refined.result, seconds,
+                             *error(refined.hierarchy, refined.result)))
+            line(f"adaptive t={threshold:g}", refined.hierarchy, seconds, adaptive[-1][4:],
+                 f"  ({len(refined.rounds)} rounds)")
+
+        for column, name in ((4, "flat"), (6, "gouraud")):
+            print(f"equal {name} RMS: adaptive elements and time, interpolated along the "
+                  "adaptive runs (log-log), against each uniform mesh's")
+            for h, tree, _, seconds, *errors in uniform:
+                at = _at_equal_error(adaptive, column, errors[column - 4])
+                if at is None:
+                    print(f"  uniform h={h:g} (RMS {errors[column - 4]:.4f}): below every "
+                          "adaptive run's error")
+                    continue
+                print(f"  uniform h={h:g} (RMS {errors[column - 4]:.4f}, "
+                      f"{len(tree.leaves)} elements, {seconds:.2f} s): adaptive {at[0]:.0f} "
+                      f"elements, {at[1]:.2f} s: {len(tree.leaves) / at[0]:.1f}x fewer, "
+                      f"{seconds / at[1]:.1f}x faster")
+        if len(uniform) >= 2 and uniform[1][4] > uniform[0][4] > 0:
+            order = math.log2(uniform[1][4] / uniform[0][4])
+            print(f"reference: observed order p = {order:.2f} (flat RMS, the two finest uniform "
+                  f"meshes); its own flat RMS error is about "
+                  f"{uniform[0][4] / (2 ** order - 1):.4f}")
+        shown = next(a for a in adaptive if a[0] == PICTURED)
+        _pictures(out, scene_name, min(uniform, key=lambda u: abs(len(u[1].leaves) -
+                                                                 len(shown[1].leaves))), shown)
+
+
+def _at_equal_error(runs, column, target):
+    """(elements, seconds) where the runs' error (``column`` of each run's tuple) crosses
+    ``target``, interpolated log-log between the two runs around it; None if no run is as
+    accurate."""
+    runs = sorted(runs, key=lambda run: len(run[1].leaves))
+    for coarse, fine in zip(runs, runs[1:]):
+        e0, e1 = coarse[column], fine[column]
+        if e0 > target >= e1 and e0 > e1 > 0:
+            w = math.log(e0 / target) / math.log(e0 / e1)
+            n = math.exp((1 - w) * math.log(len(coarse[1].leaves)) +
+                         w * math.log(len(fine[1].leaves)))
+            return n, math.exp((1 - w) * math.log(coarse[3]) + w * math.log(fine[3]))
+    if runs and runs[0][column] <= target:
+        return len(runs[0][1].leaves), runs[0][3]
+    return None
+
+
+def _pictures(out, scene_name, uniform, adaptive):
+    """The element meshes over the shaded images: an adaptive one and a uniform one of
+    about as many elements."""
+    from ..render import render
+
+    for label, run in (("uniform", uniform), ("adaptive", adaptive)):
+        path = out / f"{scene_name}_{label}_mesh.png"
+        render(run[2].elements, filename=path, wireframe=True, size=(1024, 768))
+        print(f"  {path}: {len(run[1].leaves)} elements")
