@@ -202,11 +202,15 @@ def contrast(elements, radiosity: np.ndarray, white: float) -> np.ndarray:
 
 def refine(patches, method="hemicube", threshold: float = 0.1, max_depth: int = 3,
            budget: int | None = None, solver: str = "auto", progress: bool = False,
-           min_edge: float = 0.0) -> Refined:
+           min_edge: float = 0.0, start: Hierarchy | None = None) -> Refined:
     """The adaptive loop: solve, split the elements across which the light changes by more
     than ``threshold`` (of near-white luminance, see :func:`contrast`), compute the new
     elements' factors only, solve again; until nothing is split, ``max_depth`` levels, or
-    ``budget`` elements. Elements whose longest edge is ``min_edge`` or less stay whole."""
+    ``budget`` elements. Elements whose longest edge is ``min_edge`` or less stay whole.
+
+    ``start``: the hierarchy of ``patches`` to begin from (default: each patch one element),
+    such as ``Hierarchy.of(patches).until(0.5)``: a uniform floor of resolution, where the
+    light changes gently everywhere (``prosim bench adaptive`` shows what it buys)."""
     from .formfactors import get_method
     from .render.tonemap import KEY, auto_exposure
 
@@ -214,7 +218,10 @@ def refine(patches, method="hemicube", threshold: float = 0.1, max_depth: int = 
         raise MeshError(f"refine: threshold is {threshold}; give a positive fraction of "
                         "white, e.g. 0.1")
     method = get_method(method) if isinstance(method, str) else method
-    tree = Hierarchy.of(patches)
+    tree = Hierarchy.of(patches) if start is None else start
+    if tree.patches is not patches:
+        raise MeshError("refine: start must be a hierarchy of the same patches "
+                        "(Hierarchy.of(patches)...)")
     factors = element_factors(tree, method)
     rounds = []
     while True:

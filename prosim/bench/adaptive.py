@@ -6,7 +6,9 @@ is where the receiving elements are:
 * a *reference*: every patch split until no edge is longer than ``fine``;
 * *uniform* meshes: split until no edge is longer than 2 ``fine``, 4 ``fine`` ...;
 * *adaptive* meshes: :func:`prosim.adaptive.refine` at falling thresholds, never finer than
-  the finest uniform mesh (``min_edge`` = 2 ``fine``), so that the reference resolves both.
+  the finest uniform mesh (``min_edge`` = 2 ``fine``), so that the reference resolves both;
+  once from the patches, once from the uniform mesh of size ``FLOOR`` (a floor of
+  resolution where the light changes gently everywhere).
 
 Errors are :func:`prosim.adaptive.mesh_error` at the reference's element centres, of each
 mesh's radiosity held constant over each element (``flat``: the patch radiosity) and as
@@ -20,8 +22,9 @@ factors, solves, and for adaptive every round.
 
 How converged the reference is: if the uniform meshes' errors fall as h^p, the reference's
 own error is about e(2 fine) / (2^p - 1); the observed p and that estimate are printed.
-Below some element size the hemicube's aliasing (a few per cent at resolution 32, a pattern
-that moves with each element's centre) is most of what is left, and no mesh removes it.
+The element factors are exact where a patch is in plain view (see
+:func:`prosim.adaptive.element_factors`), so the hemicube's aliasing is small beside these
+errors: 0.6 % flat RMS at resolution 32 against 128 on ``angled_boxes`` at h = 0.25.
 """
 from __future__ import annotations
 
@@ -35,6 +38,7 @@ CASES = {"angled_boxes": (1.0, 0.0625), "room": (1.25, 0.125)}
 QUICK_CASES = {"angled_boxes": (1.0, 0.25), "room": (1.25, 0.5)}
 THRESHOLDS = (0.4, 0.2, 0.1, 0.05, 0.025)
 PICTURED = 0.1          # the adaptive run drawn, beside the uniform mesh nearest its size
+FLOOR = 0.5             # the second adaptive series starts from a uniform mesh of this size
 
 
 def bench_adaptive(quick=False, out="prosim-bench/adaptive"):
@@ -87,36 +91,41 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive"):
             uniform.append((h, tree, result, seconds, *error(tree, result)))
             line(f"uniform h={h:g}", tree, seconds, uniform[-1][4:])
             h *= 2
-        adaptive = []
-        for threshold in THRESHOLDS:
-            start = time.perf_counter()
-            refined = refine(patches, method, threshold=threshold, max_depth=64,
-                             min_edge=2 * fine)
-            seconds = time.perf_counter() - start
-            adaptive.append((threshold, refined.hierarchy, refined.result, seconds,
+        series = {}
+        for floor in (None, FLOOR) if FLOOR > 2 * fine else (None,):
+            runs = series[floor] = []
+            for threshold in THRESHOLDS:
+                start = time.perf_counter()
+                refined = refine(patches, method, threshold=threshold, max_depth=64,
+                                 min_edge=2 * fine,
+                                 start=None if floor is None else root.until(floor))
+                seconds = time.perf_counter() - start
+                runs.append((threshold, refined.hierarchy, refined.result, seconds,
                              *error(refined.hierarchy, refined.result)))
-            line(f"adaptive t={threshold:g}", refined.hierarchy, seconds, adaptive[-1][4:],
-                 f"  ({len(refined.rounds)} rounds)")
+                label = f"adaptive t={threshold:g}" + ("" if floor is None else f" h0={floor:g}")
+                line(label, refined.hierarchy, seconds, runs[-1][4:],
+                     f"  ({len(refined.rounds)} rounds)")
 
-        for column, name in ((4, "flat"), (6, "gouraud")):
-            print(f"equal {name} RMS: adaptive elements and time, interpolated along the "
-                  "adaptive runs (log-log), against each uniform mesh's")
-            for h, tree, _, seconds, *errors in uniform:
-                at = _at_equal_error(adaptive, column, errors[column - 4])
-                if at is None:
-                    print(f"  uniform h={h:g} (RMS {errors[column - 4]:.4f}): below every "
-                          "adaptive run's error")
-                    continue
-                print(f"  uniform h={h:g} (RMS {errors[column - 4]:.4f}, "
-                      f"{len(tree.leaves)} elements, {seconds:.2f} s): adaptive {at[0]:.0f} "
-                      f"elements, {at[1]:.2f} s: {len(tree.leaves) / at[0]:.1f}x fewer, "
-                      f"{seconds / at[1]:.1f}x faster")
+        columns = (("flat rms", 4), ("flat max", 5), ("gouraud rms", 6), ("gouraud max", 7))
+        print("equal error: uniform's elements (and seconds) over adaptive's, interpolated "
+              "log-log along the adaptive runs ('-': no adaptive run is as accurate)")
+        print(f"{'uniform':10s} {'adaptive from':16s}" +
+              "".join(f" {name:>16s}" for name, _ in columns))
+        for h, tree, _, seconds, *errors in uniform:
+            for floor, runs in series.items():
+                cells = []
+                for _, column in columns:
+                    at = _at_equal_error(runs, column, errors[column - 4])
+                    cells.append("-" if at is None else
+                                 f"{len(tree.leaves) / at[0]:.1f}x ({seconds / at[1]:.1f}x)")
+                start = "the patches" if floor is None else f"uniform h={floor:g}"
+                print(f"{'h=' + f'{h:g}':10s} {start:16s}" + "".join(f" {c:>16s}" for c in cells))
         if len(uniform) >= 2 and uniform[1][4] > uniform[0][4] > 0:
             order = math.log2(uniform[1][4] / uniform[0][4])
             print(f"reference: observed order p = {order:.2f} (flat RMS, the two finest uniform "
                   f"meshes); its own flat RMS error is about "
                   f"{uniform[0][4] / (2 ** order - 1):.4f}")
-        shown = next(a for a in adaptive if a[0] == PICTURED)
+        shown = next(a for a in series[None] if a[0] == PICTURED)
         _pictures(out, scene_name, min(uniform, key=lambda u: abs(len(u[1].leaves) -
                                                                  len(shown[1].leaves))), shown)
 

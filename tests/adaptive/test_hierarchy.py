@@ -193,3 +193,16 @@ def test_element_factors_are_exact_where_a_patch_is_in_plain_view():
     assert exact[above[0]] == pytest.approx(closed, rel=1e-9)
     assert abs(plain[above[0]] - closed) > 1e-4          # what the hemicube alone gives
     assert exact.sum() == pytest.approx(plain.sum(), rel=1e-12) == 1.0   # no light lost
+
+
+def test_refining_from_a_uniform_start_keeps_it_and_refuses_other_patches():
+    from prosim.adaptive import refine
+
+    room = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
+    start = Hierarchy.of(room).until(0.4)
+    refined = refine(room, get_method("hemicube", resolution=16), threshold=0.2, start=start)
+    assert refined.rounds[0][0] == len(start.leaves) and refined.rounds[-1][1] == 0
+    assert len(refined.hierarchy.leaves) >= len(start.leaves)
+    other = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
+    with pytest.raises(MeshError, match="same patches"):
+        refine(room, "hemicube", start=Hierarchy.of(other))
