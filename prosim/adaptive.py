@@ -44,12 +44,15 @@ class Substructured:
         F_ej, from every element to every patch.
     patch_factors : FormFactors
         The patches' F_ij gathered from them (what the patches' system was solved with).
+    element_back_factors : (m, n) float or None
+        T_ej, where solid walls transmit (else None).
     """
 
     patches: Solution
     elements: Solution
     element_factors: np.ndarray
     patch_factors: FormFactors
+    element_back_factors: np.ndarray | None = None
 
 
 def element_factors(hierarchy: Hierarchy, method, rows=None,
@@ -70,19 +73,48 @@ def element_factors(hierarchy: Hierarchy, method, rows=None,
 
     method = get_method(method) if isinstance(method, str) else method
     elements = hierarchy.elements()
+    out = _summed_over_patches(hierarchy, elements, method._rows, rows)
+    if exact_where_visible:
+        rows = np.arange(elements.n) if rows is None else np.asarray(rows)
+        for block in np.array_split(np.arange(len(rows)), max(1, len(rows) // 64)):
+            out[block] = _exact_where_visible(hierarchy.patches, elements, rows[block],
+                                              out[block])
+    return out
+
+
+def element_back_factors(hierarchy: Hierarchy, method, rows=None) -> np.ndarray:
+    """(m, n) T_ej from the backs of elements (``rows``, default all) to whole patches:
+    what passes through a solid transmitting wall (Rushmeier & Torrance 1987); 0 for
+    elements of other patches (a sheet's side takes its twin's F instead)."""
+    from .formfactors import get_method
+
+    method = get_method(method) if isinstance(method, str) else method
+    elements = hierarchy.elements()
+    rows = np.arange(elements.n) if rows is None else np.asarray(rows)
+    solid = _solid_transmitters(hierarchy.patches)[hierarchy.patch[hierarchy.leaves][rows]]
+    out = np.zeros((len(rows), hierarchy.patches.n))
+    if solid.any():
+        out[solid] = _summed_over_patches(hierarchy, elements, method._back_rows, rows[solid])
+    return out
+
+
+def _solid_transmitters(patches) -> np.ndarray:
+    """(n,) bool: patches that transmit light and are not a sheet's side."""
+    return (patches.transmittance.max(axis=1) > 0) & (patches.twin < 0)
+
+
+def _summed_over_patches(hierarchy, elements, element_rows, rows=None) -> np.ndarray:
+    """``element_rows(elements, block)``'s (b, m) rows over every element, summed over the
+    elements of each patch: (len(rows), n)."""
     rows = np.arange(elements.n) if rows is None else np.asarray(rows)
     patch = hierarchy.patch[hierarchy.leaves]
     out = np.zeros((len(rows), hierarchy.patches.n))
     start = 0
     for block in np.array_split(rows, max(1, len(rows) // 64)):
-        to_elements = method._rows(elements, block)[0]                 # (b, m)
-        # sum each row over the elements of every patch
+        to_elements = element_rows(elements, block)[0]                 # (b, m)
         for j in range(len(block)):
             out[start + j] = np.bincount(patch, weights=to_elements[j],
                                          minlength=hierarchy.patches.n)
-        if exact_where_visible:
-            out[start:start + len(block)] = _exact_where_visible(
-                hierarchy.patches, elements, block, out[start:start + len(block)])
         start += len(block)
     return out
 
@@ -117,7 +149,8 @@ def _exact_where_visible(patches, elements, block, rows):
 
 
 def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: float = 1e-9,
-                 factors: np.ndarray | None = None) -> Substructured:
+                 factors: np.ndarray | None = None,
+                 back_factors: np.ndarray | None = None) -> Substructured:
     """Solve the patches with factors from the elements, then gather the elements.
 
     Parameters
@@ -126,39 +159,47 @@ def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: fl
     method : str or form-factor method
     solver : str
         For the patches' system.
-    factors : (m, n) float, optional
-        F_ej already computed (see :func:`element_factors`).
+    factors, back_factors : (m, n) float, optional
+        F_ej and T_ej already computed (see :func:`element_factors`,
+        :func:`element_back_factors`; T only matters where solid walls transmit).
     """
     from .formfactors import get_method
     from .solvers import solve
 
     method = get_method(method) if isinstance(method, str) else method
     patches, elements = hierarchy.patches, hierarchy.elements()
-    if (patches.transmittance.max(axis=1)[patches.twin < 0] > 0).any():
-        raise NotImplementedError("substructuring handles transmission through sheets "
-                                  "(prosim.scene.Sheet); solid transmitting walls need back "
-                                  "factors per element, not done yet")
     fe = element_factors(hierarchy, method) if factors is None else np.asarray(factors)
+    solid = _solid_transmitters(patches)
+    te = None
+    if solid.any():
+        te = element_back_factors(hierarchy, method) if back_factors is None else \
+            np.asarray(back_factors)
     patch = hierarchy.patch[hierarchy.leaves]
     areas = elements.areas
     # F_ij = sum over i's elements of A_e F_ej / A_i, as one sparse (n, m) product
     gather = sparse.csr_matrix((areas / patches.areas[patch], (patch, np.arange(len(patch)))),
                                shape=(patches.n, len(patch)))
     coarse = np.asarray(gather @ fe)
-    back = coarse[np.maximum(patches.twin, 0)] * (patches.twin >= 0)[:, None] \
-        if (patches.twin >= 0).any() else None
+    back = None
+    if (patches.twin >= 0).any() or te is not None:
+        # a sheet's side sends on what reaches its twin; a solid wall what its back gathers
+        back = coarse[np.maximum(patches.twin, 0)] * (patches.twin >= 0)[:, None]
+        if te is not None:
+            back[solid] = np.asarray(gather @ te)[solid]
     F = FormFactors(coarse, patches.areas, f"{method.name} (by elements)", method.parameters(),
                     back=back)
     solution = solve(patches, F, solver, tol=tol)
     arriving = fe @ solution.radiosity                                     # (m, 3)
     twin = elements.twin
     through = np.where((twin >= 0)[:, None], arriving[np.maximum(twin, 0)], 0.0)
+    if te is not None:
+        through = through + te @ solution.radiosity
     radiosity = elements.emission + elements.reflectance * arriving + \
         elements.transmittance * through
     fine = Solution(radiosity, areas, f"substructured ({solution.solver})",
                     solution.parameters, solution.steps, solution.converged, solution.seconds,
                     solution.history, patches=elements, irradiance=arriving)
-    return Substructured(solution, fine, fe, F)
+    return Substructured(solution, fine, fe, F, te)
 
 
 @dataclass(frozen=True)
@@ -223,9 +264,10 @@ def refine(patches, method="hemicube", threshold: float = 0.1, max_depth: int = 
         raise MeshError("refine: start must be a hierarchy of the same patches "
                         "(Hierarchy.of(patches)...)")
     factors = element_factors(tree, method)
+    back = element_back_factors(tree, method) if _solid_transmitters(patches).any() else None
     rounds = []
     while True:
-        result = substructure(tree, method, solver, factors=factors)
+        result = substructure(tree, method, solver, factors=factors, back_factors=back)
         elements = result.elements.patches
         white = KEY / auto_exposure(elements, result.elements.radiosity)
         leaves = tree.leaves
@@ -242,12 +284,21 @@ def refine(patches, method="hemicube", threshold: float = 0.1, max_depth: int = 
         if not len(split):
             return Refined(tree, result, tuple(rounds), threshold)
         finer = tree.subdivide(split)
-        new_leaves = finer.leaves
-        kept = np.isin(new_leaves, leaves)
-        rows = np.zeros((len(new_leaves), patches.n))
-        rows[kept] = factors[np.searchsorted(leaves, new_leaves[kept])]
-        rows[~kept] = element_factors(finer, method, rows=np.flatnonzero(~kept))
-        tree, factors = finer, rows
+        factors = _extend(factors, tree, finer, lambda rows: element_factors(finer, method, rows))
+        if back is not None:
+            back = _extend(back, tree, finer,
+                           lambda rows: element_back_factors(finer, method, rows))
+        tree = finer
+
+
+def _extend(rows: np.ndarray, tree: Hierarchy, finer: Hierarchy, compute) -> np.ndarray:
+    """(m', n): the rows of ``tree``'s leaves that ``finer`` keeps, and ``compute(positions)``
+    for its new leaves only."""
+    kept = np.isin(finer.leaves, tree.leaves)
+    out = np.zeros((len(finer.leaves), rows.shape[1]))
+    out[kept] = rows[np.searchsorted(tree.leaves, finer.leaves[kept])]
+    out[~kept] = compute(np.flatnonzero(~kept))
+    return out
 
 
 def mesh_error(tree: Hierarchy, radiosity: np.ndarray, reference: Hierarchy,

@@ -206,3 +206,33 @@ def test_refining_from_a_uniform_start_keeps_it_and_refuses_other_patches():
     other = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
     with pytest.raises(MeshError, match="same patches"):
         refine(room, "hemicube", start=Hierarchy.of(other))
+
+
+def test_substructuring_through_a_solid_transmitting_shell():
+    from prosim.adaptive import refine
+
+    scene = prosim.load_scene("hollow_pyramid", wall=0.02)
+    shell = prosim.make_patches(scene, max_edge=0.8)
+    method = get_method("hemicube", resolution=16)
+    # a plain solve on a finer mesh, made apart (the 0.8 one is too coarse to agree with)
+    finer = prosim.make_patches(scene, max_edge=0.2)
+    plain = prosim.solve(finer, prosim.form_factors(finer, "hemicube", resolution=32), "jacobi")
+    result = substructure(Hierarchy.of(shell).uniform(1), method)
+    walls = [m.name for m in shell.materials].index("walls")
+    fine = result.elements
+
+    def wall_mean(solution):
+        on = solution.patches.material == walls
+        return solution.patches.areas[on] @ solution.radiosity[on] / solution.patches.areas[on].sum()
+
+    # the lamp is inside the shell: the room is lit only through it, as the plain solve finds
+    assert fine.radiosity[fine.patches.material == walls].min() > 0
+    assert wall_mean(fine) == pytest.approx(wall_mean(plain), rel=0.05)
+    assert fine.power() == pytest.approx(plain.power(), rel=0.03)
+    # the adaptive loop keeps its elements' T rows and computes the new ones: as if afresh
+    refined = refine(shell, method, threshold=0.01, max_depth=1)
+    assert len(refined.hierarchy.leaves) > shell.n
+    afresh = substructure(refined.hierarchy, method)
+    assert np.abs(afresh.element_back_factors).sum() > 0
+    assert wall_mean(refined.result.elements) == pytest.approx(wall_mean(afresh.elements),
+                                                               rel=1e-4)
