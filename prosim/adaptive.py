@@ -62,8 +62,8 @@ def element_factors(hierarchy: Hierarchy, method, rows=None,
     Each element's row comes from ``method`` over all the elements, summed over each
     patch's. With ``exact_where_visible`` (Baum et al.'s hybrid, here between an element and
     a whole patch), where the patch is in plain view of the element's centre (shadow rays to
-    its centre and inset corners all clear) and either emits or the method found it to
-    matter (F_ej > 1e-3), F_ej is Lambert's exact point-to-polygon factor instead, and the
+    its centre and inset corners all clear) and either emits or matters (F_ej > 1e-3 by
+    the method or exactly), F_ej is Lambert's exact point-to-polygon factor instead, and the
     row's other entries are scaled to keep its sum. Without
     it, a hemicube's aliasing (a few per cent of F at resolution 32, a pattern that moves
     with each element's centre) would be most of what finer elements change: it is the
@@ -124,16 +124,17 @@ def _exact_where_visible(patches, elements, block, rows):
     from .formfactors.hybrid import wholly_visible
     from .formfactors.polygons import point_to_polygon
 
-    emits = patches.emission.max(axis=1) > 0
-    # every emitter (a small one far off may fall between a hemicube's cells, or fill one)
-    # and whatever else the method found to matter
-    r, j = np.nonzero((rows > 1e-3) | emits[None, :])
-    if not len(r):
-        return rows
+    b, n = rows.shape
+    r, j = np.repeat(np.arange(b), n), np.tile(np.arange(n), b)
     x, normal = elements.centroids[block][r], elements.normals[block][r]
     exact = point_to_polygon(x, normal, patches.polygons(j))
-    facing = exact > 0
-    r, j, x, normal, exact = r[facing], j[facing], x[facing], normal[facing], exact[facing]
+    # every emitter (a small one far off may fall between a hemicube's cells, or fill one)
+    # and whatever matters, by the method or exactly
+    emits = patches.emission.max(axis=1) > 0
+    chosen = (exact > 0) & (emits[j] | (exact > 1e-3) | (rows[r, j] > 1e-3))
+    r, j, x, normal, exact = r[chosen], j[chosen], x[chosen], normal[chosen], exact[chosen]
+    if not len(r):
+        return rows
     clear = wholly_visible(patches, x, normal, j, 1, 1.0)[:, 0]
     r, j, exact = r[clear], j[clear], exact[clear]
     # the cells a method gave a small lamp too many (or too few) belong to what lies around

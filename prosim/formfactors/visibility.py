@@ -2,7 +2,9 @@
 
 Rays are batched through trimesh's Embree intersector (embreex): millions per second, the
 first hit of each ray, reported as a patch index. Embree works in single precision, so rays
-start a small distance off their patch (``offset``).
+start a small distance off their patch (``offset``), and the scene is moved to be centred on
+the origin first: a room a million units from the origin would otherwise have float32 steps
+of 0.06 and every ray would start inside its own patch.
 """
 from __future__ import annotations
 
@@ -23,6 +25,8 @@ class Visibility:
         from trimesh.ray.ray_pyembree import RayMeshIntersector
 
         mesh = patches.to_trimesh()
+        self.centre = (patches.vertices.min(axis=0) + patches.vertices.max(axis=0)) / 2
+        mesh.apply_translation(-self.centre)
         self.patch_of_triangle = np.asarray(mesh.metadata["patch"])
         self.intersector = RayMeshIntersector(mesh)
         self.scale = float(np.ptp(patches.vertices, axis=0).max())
@@ -39,7 +43,8 @@ class Visibility:
 
     def first_patch(self, origins: np.ndarray, directions: np.ndarray,
                     through_back_faces: bool = False) -> np.ndarray:
-        """(r,) int: the patch each ray hits first, -1 where it escapes.
+        """(r,) int: the patch each ray hits first, -1 where it escapes or meets a patch
+        from behind.
 
         Parameters
         ----------
@@ -50,12 +55,19 @@ class Visibility:
             faces them beyond it.
         """
         self.rays += len(origins)
+        origins = origins - self.centre
         tri = self.intersector.intersects_first(np.ascontiguousarray(origins),
                                                 np.ascontiguousarray(directions))
         patch = np.where(tri >= 0, self.patch_of_triangle[np.maximum(tri, 0)], -1)
         patch = self._facing_side(directions, patch)
         if through_back_faces:
-            patch = self._past_back_faces(origins, directions, patch)
+            return self._past_back_faces(origins, directions, patch)
+        # a ray that meets a patch from behind is stopped there, but reaches no patch: its
+        # light is not what that patch receives (it has no front that way), as the exact
+        # factor's cos < 0 says
+        hit = np.flatnonzero(patch >= 0)
+        behind = np.einsum("ij,ij->i", directions[hit], self.normals[patch[hit]]) > 0
+        patch[hit[behind]] = -1
         return patch
 
     def _facing_side(self, directions, patch):
@@ -93,6 +105,7 @@ class Visibility:
         """(r,) bool: whether each segment from origin to target is clear: the first thing
         the ray meets lies at or beyond the target (a shadow ray). ``through_back_faces``:
         surfaces met from behind do not block (see ``first_patch``)."""
+        origins, targets = origins - self.centre, targets - self.centre
         if through_back_faces:
             return self._unblocked_front(origins, targets)
         d = targets - origins
