@@ -64,11 +64,25 @@ class Visibility:
             return self._past_back_faces(origins, directions, patch)
         # a ray that meets a patch from behind is stopped there, but reaches no patch: its
         # light is not what that patch receives (it has no front that way), as the exact
-        # factor's cos < 0 says
-        hit = np.flatnonzero(patch >= 0)
-        behind = np.einsum("ij,ij->i", directions[hit], self.normals[patch[hit]]) > 0
-        patch[hit[behind]] = -1
+        # factor's cos < 0 says. Through an edge where a front meets a back, Embree reports
+        # either: a ray turned by 1e-6 tells which it met.
+        behind = self._behind(directions, patch)
+        if len(behind):
+            turned = directions[behind] + 1e-6 * np.roll(directions[behind], 1, axis=1)
+            turned /= np.linalg.norm(turned, axis=1)[:, None]
+            self.rays += len(behind)
+            tri = self.intersector.intersects_first(np.ascontiguousarray(origins[behind]),
+                                                    np.ascontiguousarray(turned))
+            again = self._facing_side(turned, np.where(
+                tri >= 0, self.patch_of_triangle[np.maximum(tri, 0)], -1))
+            again[self._behind(turned, again)] = -1
+            patch[behind] = again
         return patch
+
+    def _behind(self, directions, patch):
+        """Positions of the rays that met their patch from behind."""
+        hit = np.flatnonzero(patch >= 0)
+        return hit[np.einsum("ij,ij->i", directions[hit], self.normals[patch[hit]]) > 0]
 
     def _facing_side(self, directions, patch):
         """A sheet's two sides lie in one plane, and Embree reports either: take the side
