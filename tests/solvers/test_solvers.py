@@ -342,3 +342,17 @@ def test_auto_picks_by_memory_size_and_convergence():
     assert name == "progressive" and knobs == {"device": False} and "memory" in why
     small = make_problem(patches, F)
     assert choose(small, 8 * patches.n ** 2)[0] != "direct"   # no room for LU's copy either
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_furnace_at_rho_0_9999_a_correct_value_or_a_clear_estimate(name):
+    # the Krylov and direct solvers get B = E / (1 - rho) outright; the stationary ones would
+    # need ~1e5 steps (they do get it then: 8-34 s here, too slow for the suite) and say so
+    patches, F = furnace(0.9999)
+    exact = np.array([1, 2, 3]) / (1 - np.array([0.9999, 0.9999 * 0.9, 0.9999 * 0.5]))
+    if name in ("direct", "cg"):
+        solution = solve(patches, F, name, tol=1e-9)
+        assert solution.converged and np.abs(solution.radiosity / exact - 1).max() <= 1e-9
+    else:
+        with pytest.raises(SolverError, match=r"would need about .* steps"):
+            solve(patches, F, name, tol=1e-9, max_steps=1000)
