@@ -71,7 +71,7 @@ def element_factors(hierarchy: Hierarchy, method, rows=None,
     """
     from .formfactors import get_method
 
-    method = get_method(method) if isinstance(method, str) else method
+    method = get_method(method)             # a name, or a method as it is
     elements = hierarchy.elements()
     out = _summed_over_patches(hierarchy, elements, method._rows, rows)
     if exact_where_visible:
@@ -88,7 +88,7 @@ def element_back_factors(hierarchy: Hierarchy, method, rows=None) -> np.ndarray:
     elements of other patches (a sheet's side takes its twin's F instead)."""
     from .formfactors import get_method
 
-    method = get_method(method) if isinstance(method, str) else method
+    method = get_method(method)             # a name, or a method as it is
     elements = hierarchy.elements()
     rows = np.arange(elements.n) if rows is None else np.asarray(rows)
     solid = _solid_transmitters(hierarchy.patches)[hierarchy.patch[hierarchy.leaves][rows]]
@@ -167,7 +167,7 @@ def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: fl
     from .formfactors import get_method
     from .solvers import solve
 
-    method = get_method(method) if isinstance(method, str) else method
+    method = get_method(method)             # a name, or a method as it is
     patches, elements = hierarchy.patches, hierarchy.elements()
     fe = element_factors(hierarchy, method) if factors is None else np.asarray(factors)
     solid = _solid_transmitters(patches)
@@ -259,7 +259,7 @@ def refine(patches, method="hemicube", threshold: float = 0.1, max_depth: int = 
     if not threshold > 0:
         raise MeshError(f"refine: threshold is {threshold}; give a positive fraction of "
                         "white, e.g. 0.1")
-    method = get_method(method) if isinstance(method, str) else method
+    method = get_method(method)             # a name, or a method as it is
     tree = Hierarchy.of(patches) if start is None else start
     if tree.patches is not patches:
         raise MeshError("refine: start must be a hierarchy of the same patches "

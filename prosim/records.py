@@ -299,13 +299,7 @@ class Patches:
 
     def edges(self) -> np.ndarray:
         """(e, 2) int: every directed patch edge (a, b), in patch order."""
-        c = self.corners
-        nxt = np.where(np.roll(c, -1, axis=1) >= 0, np.roll(c, -1, axis=1), c[:, :1])
-        # for triangles the 3rd corner wraps to the 1st; the 4th "edge" is dropped
-        nxt[~self.is_quad, 2] = c[~self.is_quad, 0]
-        edges = np.stack([c, nxt], axis=-1)
-        keep = c >= 0
-        return edges[keep]
+        return corner_edges(self.corners)[self.corners >= 0]
 
     def vertex_patches(self) -> tuple[np.ndarray, np.ndarray]:
         """Vertex-to-patch adjacency in CSR form.
@@ -494,6 +488,15 @@ class FormFactors:
             back = data["back"] if "back" in data.files else None
             return cls(data["matrix"], data["areas"], info["method"], info["parameters"],
                        info["cost"], tuple(info["repairs"]), back)
+
+
+def corner_edges(corners: np.ndarray) -> np.ndarray:
+    """(n, 4, 2) int: each polygon's edges (corner k, the corner after it), from (n, 4)
+    corners (-1 fourth for triangles, whose third corner wraps to the first; their fourth
+    "edge" is (-1, first): drop it with ``corners >= 0``)."""
+    following = np.roll(corners, -1, axis=1)
+    following = np.where(following >= 0, following, corners[:, :1])
+    return np.stack([corners, following], axis=-1)
 
 
 def polygon_geometry(vertices: np.ndarray, corners: np.ndarray):

@@ -151,13 +151,11 @@ class Hierarchy:
 
     def longest_edges(self) -> np.ndarray:
         """(N,) float: every node's longest edge."""
-        corners = self.corners
-        following = np.where(np.roll(corners, -1, axis=1) >= 0, np.roll(corners, -1, axis=1),
-                             corners[:, :1])
-        used = corners >= 0
-        lengths = np.linalg.norm(self.vertices[np.maximum(corners, 0)] -
-                                 self.vertices[np.maximum(following, 0)], axis=2)
-        return np.where(used, lengths, 0.0).max(axis=1)
+        from ..records import corner_edges
+
+        ends = self.vertices[np.maximum(corner_edges(self.corners), 0)]      # (N, 4, 2, 3)
+        lengths = np.linalg.norm(ends[:, :, 1] - ends[:, :, 0], axis=2)
+        return np.where(self.corners >= 0, lengths, 0.0).max(axis=1)
 
     def locate(self, finer: "Hierarchy") -> np.ndarray:
         """(m',) int: for each leaf of ``finer`` (a hierarchy of the same patches split at

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..records import Patches
+from ..records import Patches, corner_edges
 
 
 def vertex_radiosity(patches: Patches, values: np.ndarray):
@@ -64,11 +64,7 @@ def _pin_t_vertices(points, group, corners, values, passes: int = 64) -> None:
     the interpolation is repeated until nothing changes; it settles within the depth."""
     from scipy.spatial import cKDTree
 
-    following = np.where(np.roll(corners, -1, axis=1) >= 0, np.roll(corners, -1, axis=1),
-                         corners[:, :1])
-    used = corners >= 0
-    edges = np.unique(np.sort(np.stack([corners[used], following[used]], axis=1), axis=1),
-                      axis=0)
+    edges = np.unique(np.sort(corner_edges(corners)[corners >= 0], axis=1), axis=0)
     a, b = points[edges[:, 0]], points[edges[:, 1]]
     length = np.linalg.norm(b - a, axis=1)
     near = cKDTree(points).query_ball_point((a + b) / 2, length / 2 * (1 + 1e-9))
