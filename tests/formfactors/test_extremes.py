@@ -125,3 +125,111 @@ def test_random_polygons_give_factors_in_range_reciprocal_and_finite(method, pol
     tol = 1e-9 * exchange.max() if method in EXACT else \
         max(tolerance(f), 2e-2) * patches.areas.max()
     assert np.abs(exchange - exchange.T).max() <= tol + 1e-15
+
+
+FLOOR = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
+TOUCHING = {     # the floor square and a second square, facing it, that touches it
+    "along an edge": [(0, 1, 0), (0, 1, 1), (0, 0, 1), (0, 0, 0)],
+    "along half an edge": [(0, 0.5, 0), (0, 0.5, 1), (0, 0, 1), (0, 0, 0)],
+    "at a corner": [(1, 1, 0), (2, 1, 0), (2, 1, 1), (1, 1, 1)],
+}
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("where", TOUCHING)
+def test_patches_touching_along_an_edge_or_at_a_corner(method, where):
+    """Against the rectilinear closed form: the exact methods to 1e-9; the sampling ones
+    within the declared proximity error of their defaults (2e-2: one point's view of a
+    patch it touches is not the patch's), and within 2e-3 with 16 sample points on each
+    patch (measured at full quality: 3e-4 hemicube, 8e-4 nusselt, 1e-6 hybrid)."""
+    patches = pair(np.array(FLOOR, float), np.array(TOUCHING[where], float))
+    exact = cf.rectilinear_polygons(*patches.polygons([0, 1]))        # A_i F_ij
+    for knobs, proximity in ([{}, 2e-2], [SAMPLED.get(method), 2e-3]):
+        if knobs is None:
+            continue
+        f = get_method(method, **knobs)
+        exchange = patches.areas * f.matrix(patches).matrix[[0, 1], [1, 0]]
+        if method in EXACT:
+            assert exchange == pytest.approx([exact, exact], rel=1e-9)
+            continue
+        # of the larger area; nusselt's rays add their noise (16 points: a quarter of one's)
+        allowed = max(proximity, tolerance(f) / (4 if knobs else 1)) * patches.areas.max()
+        assert np.abs(exchange - exact).max() <= allowed, knobs
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_coplanar_patches_touching_along_an_edge_exchange_nothing(method):
+    beside = np.array(FLOOR, float) + (1, 0, 0)
+    F = get_method(method).matrix(pair(np.array(FLOOR, float), beside)).matrix
+    assert np.array_equal(F, np.zeros((2, 2)))
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_nearly_grazing_plates_a_thousandth_apart_and_two_widths_aside(method):
+    """F is 4.6e-9: the exact methods get it to 1e-6 relative (their declared accuracy at the
+    extremes); a hemicube cell or a ray cannot see so thin a view (they give 0), which is
+    within their declared absolute error."""
+    patches = pair(np.array(FLOOR, float),
+                   np.array([(3, 0, 1e-3), (3, 1, 1e-3), (4, 1, 1e-3), (4, 0, 1e-3)], float))
+    exact = cf.rectilinear_polygons(*patches.polygons([0, 1])) / patches.areas[0]
+    f = get_method(method)
+    F = f.matrix(patches).matrix
+    assert np.isfinite(F).all() and (F >= 0).all()
+    if method in EXACT:
+        assert F[0, 1] == pytest.approx(exact, rel=1e-6)
+    else:
+        assert abs(F[0, 1] - exact) <= tolerance(f)
+
+
+def hinge(length, degrees):
+    """Two strips of width 1 and ``length`` sharing a long edge, at an included angle."""
+    a = np.radians(degrees)
+    d = np.array([np.cos(a), 0, np.sin(a)])
+    return pair(np.array([(0, 0, 0), (1, 0, 0), (1, length, 0), (0, length, 0)], float),
+                np.array([(0, 0, 0), (0, length, 0), d + (0, length, 0), d], float))
+
+
+ANGLES = [90, 170, 179, 179.9, 179.99]
+
+
+@pytest.mark.parametrize("method", EXACT)
+def test_nearly_coplanar_hinged_strips_follow_the_crossed_strings(method):
+    """Long strips at an included angle near 180 degrees (F down to 4e-9) against Hottel's
+    crossed strings, F = 1 - sin(angle / 2), exact for infinite strips. The strips' ends
+    cost a relative 0.49 / length (measured), the same from 179 degrees on, so the ratio to
+    the 2D value stays put as the angle nears 180: digits lost to cancellation would move
+    it (at length 1e4 and 179.99 degrees they do, by 2e-4 of F = 4e-9, within the 1e-12
+    absolute that ``analytic`` declares)."""
+    f = get_method(method)
+    for length in (1e2, 1e3):
+        ratios = np.array([f.matrix(hinge(length, deg)).matrix[0, 1] / (1 - np.sin(np.radians(deg) / 2))
+                           for deg in ANGLES])
+        assert np.all(np.abs(ratios - 1) <= 1 / length), (length, ratios)
+        assert np.abs(ratios[2:] - ratios[2]).max() <= 1e-5, (length, ratios)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_nearly_coplanar_squares_hinged_stay_within_tolerance_of_analytic(method):
+    f = get_method(method)
+    for deg in ANGLES:
+        patches = hinge(1.0, deg)
+        exact = get_method("analytic").matrix(patches).matrix
+        F = f.matrix(patches).matrix
+        assert np.isfinite(F).all() and (F >= 0).all()
+        allowed = 1e-9 * exact.max() if method in EXACT else max(2e-2, tolerance(f))
+        assert np.abs(F - exact).max() <= allowed, deg
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_single_precision_corners_are_computed_in_double(method):
+    """float32 corners (what a GPU mesh or a file may hold) become float64 patches: the
+    factors are those of the rounded corners, not of float32 arithmetic."""
+    single = [square(1, 0).astype(np.float32), square(1, 0.3, facing_up=False).astype(np.float32)]
+    patches = pair(*single)
+    assert patches.vertices.dtype == np.float64
+    double = pair(*[p.astype(np.float64) for p in single])
+    f = get_method(method)
+    assert np.array_equal(f.matrix(patches).matrix, f.matrix(double).matrix)
+    if method in EXACT:
+        assert f.matrix(patches).matrix[0, 1] == pytest.approx(
+            cf.parallel_rectangles(1, 1, float(np.float32(0.3))), rel=1e-9)
