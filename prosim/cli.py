@@ -80,14 +80,23 @@ def cmd_formfactors(args):
 
 def cmd_run(args):
     from .run import run
-    run(args.scene, args.out, method=args.method, solver=args.solver, patch_size=args.patch_size,
-        params=_params(args.param), knobs=_params(args.knob), force=args.force,
-        adaptive=args.adaptive)
+    if (args.budget is not None or args.accuracy is not None) and (args.method or args.knob):
+        raise ProsimError("--budget and --accuracy choose the method and its knobs: give them "
+                          "without --method and -k")
+    run(args.scene, args.out, method=args.method or "hemicube", solver=args.solver,
+        patch_size=args.patch_size, params=_params(args.param), knobs=_params(args.knob),
+        force=args.force, adaptive=args.adaptive, budget=args.budget, accuracy=args.accuracy)
+
+
+def cmd_compare(args):
+    from .compare import compare
+    compare(args.scene, args.out, patch_size=args.patch_size, params=_params(args.param),
+            quick=args.quick or None, force=args.force)
 
 
 def cmd_bench(args):
     from .bench import run
-    run(args.what, quick=args.quick)
+    run(args.what, quick=args.quick, out=args.out, force=args.force)
 
 
 def main(argv=None):
@@ -119,7 +128,7 @@ def main(argv=None):
     f.set_defaults(func=cmd_formfactors)
     r = sub.add_parser("run", help="the whole job: mesh, form factors, solve, pictures, report")
     r.add_argument("scene", nargs="?", default="room", help="scene name or .py/.toml file")
-    r.add_argument("--method", default="hemicube", help="form-factor method (registry name)")
+    r.add_argument("--method", default=None, help="form-factor method (registry name; default hemicube)")
     r.add_argument("-k", "--knob", action="append", metavar="NAME=VALUE",
                    help="method parameter (repeatable)")
     r.add_argument("--solver", default="auto", help="solver name, or auto")
@@ -131,10 +140,31 @@ def main(argv=None):
     r.add_argument("--adaptive", type=float, nargs="?", const=0.1, default=None,
                    metavar="THRESHOLD", help="substructure and refine where the light changes "
                    "by more than THRESHOLD of white (default 0.1)")
+    trade = r.add_mutually_exclusive_group()
+    trade.add_argument("--budget", type=float, default=None, metavar="SECONDS",
+                       help="choose the form-factor method and knobs predicted most accurate "
+                       "within SECONDS (from the measured trade, see prosim compare)")
+    trade.add_argument("--accuracy", type=float, default=None, metavar="TOL",
+                       help="choose the fastest setting whose RMS radiosity error was <= TOL")
     r.set_defaults(func=cmd_run)
+    c = sub.add_parser("compare", help="every method's knobs and every solver's tolerances "
+                       "against a reference: error against time, the Pareto front")
+    c.add_argument("scene", nargs="?", default="room", help="scene name or .py/.toml file")
+    c.add_argument("--patch-size", type=float, default=None, help="target patch edge length")
+    c.add_argument("-p", "--param", action="append", metavar="NAME=VALUE",
+                   help="scene parameter (repeatable)")
+    c.add_argument("--out", default=None, help="output folder (default prosim-out/compare-SCENE)")
+    c.add_argument("--quick", action="store_true", help="fewer, cheaper settings")
+    c.add_argument("--force", action="store_true", help="overwrite an earlier comparison")
+    c.set_defaults(func=cmd_compare)
     b = sub.add_parser("bench", help="benchmarks that print figures")
-    b.add_argument("what", choices=["scenes", "formfactors", "solvers", "adaptive"])
-    b.add_argument("--quick", action="store_true", help="fewer repeats")
+    b.add_argument("what", nargs="?", default="all",
+                   choices=["all", "scenes", "formfactors", "solvers", "adaptive", "scaling",
+                            "peers"], help="one bench, or all of them (the default): then "
+                   "also OUT/bench.json with the machine's details, and plots")
+    b.add_argument("--quick", action="store_true", help="smaller cases, fewer repeats")
+    b.add_argument("--out", default="prosim-bench", help="folder for bench.json and the plots")
+    b.add_argument("--force", action="store_true", help="overwrite an earlier bench.json")
     b.set_defaults(func=cmd_bench)
     args = parser.parse_args(argv)
     try:

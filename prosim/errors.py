@@ -19,3 +19,7 @@ class SceneFileError(SceneError):
 
 class MeshError(ProsimError, ValueError):
     """Patches cannot be made: degenerate polygons, an open patch mesh, bad parameters."""
+
+
+class MemoryShortError(ProsimError, MemoryError):
+    """What a step would allocate cannot fit in the machine's memory and swap."""

@@ -36,3 +36,31 @@ def reset_peak() -> int | None:
     except OSError:
         return None
     return resident()
+
+
+def available() -> int:
+    """Bytes the machine can hand out now without swapping (psutil's ``available``)."""
+    import psutil
+    return int(psutil.virtual_memory().available)
+
+
+def check_room(nbytes: int, what: str, instead: str, free_bytes: int | None = None) -> None:
+    """Before allocating ``nbytes`` for ``what``: a ResourceWarning when that is more than
+    80 % of the memory available now (it may still fit once other programs let go, or in
+    swap, slowly), and a MemoryShortError (with the figures and ``instead``) when it is more
+    than the machine's memory and swap together, where it cannot succeed and the system would
+    kill the process midway."""
+    import warnings
+
+    import psutil
+
+    from .errors import MemoryShortError
+
+    free_bytes = available() if free_bytes is None else free_bytes
+    ceiling = psutil.virtual_memory().total + psutil.swap_memory().total
+    figures = (f"{what} needs {nbytes / 2 ** 30:.2f} GiB; {free_bytes / 2 ** 30:.2f} GiB is "
+               f"available now, of {ceiling / 2 ** 30:.1f} GiB memory and swap")
+    if nbytes > ceiling:
+        raise MemoryShortError(f"{figures}. {instead}")
+    if nbytes > 0.8 * free_bytes:
+        warnings.warn(f"{figures}: it may not fit. {instead}", ResourceWarning, stacklevel=3)

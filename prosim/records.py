@@ -15,7 +15,13 @@ from .materials import Material
 
 
 def _frozen(array, dtype) -> np.ndarray:
-    out = np.array(array, dtype=dtype)  # a copy: callers keep their arrays writable
+    """A read-only array of ``dtype``: a copy, so that callers keep their arrays writable;
+    except an array already read-only that owns its memory (a method's fresh n x n matrix,
+    frozen by it), which nothing can write through, so no second n x n is allocated."""
+    if isinstance(array, np.ndarray) and array.dtype == dtype and array.base is None \
+            and not array.flags.writeable:
+        return array
+    out = np.array(array, dtype=dtype)
     out.setflags(write=False)
     return out
 

@@ -24,7 +24,8 @@ OUTPUTS = ("solution.npz", "gouraud.png", "flat_wireframe.png", "convergence.png
 
 def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         patch_size: float | None = None, params=None, knobs=None, force: bool = False,
-        progress: bool = True, size=(800, 600), adaptive: float | None = None) -> dict:
+        progress: bool = True, size=(800, 600), adaptive: float | None = None,
+        budget: float | None = None, accuracy: float | None = None) -> dict:
     """Run the pipeline on a scene and write the pictures and report into ``out``.
 
     Parameters
@@ -42,6 +43,10 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         Scene parameters; form-factor method parameters.
     adaptive : float, optional
         Refine adaptively to this threshold (see :func:`prosim.adaptive.refine`).
+    budget, accuracy : float, optional
+        Instead of ``method`` and ``knobs``: the form-factor setting predicted most accurate
+        within ``budget`` seconds, or fastest to an RMS error of ``accuracy``, from the
+        measured trade (:func:`prosim.trade.choose`); the report says what it chose and why.
 
     Returns
     -------
@@ -73,6 +78,14 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
 
     scene = stage("load", lambda: load_scene(scene_name, **dict(params or {})))
     patches = stage("mesh", lambda: make_patches(scene, max_edge=patch_size))
+    choice = None
+    if budget is not None or accuracy is not None:
+        from .trade import choose
+
+        choice = choose(patches.n, budget=budget, accuracy=accuracy)
+        method, knobs = choice.method, choice.knobs
+        if progress:
+            print(f"chose {choice.reason}", flush=True)
     refined = None
     if adaptive is None:
         F = stage("form factors", lambda: form_factors(patches, method, progress=progress,
@@ -96,17 +109,18 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         convergence_plot(solution, files["convergence.png"], "residual")
 
     stage("render", pictures)
-    files["report.md"].write_text(_report(scene, patches, F, solution, stages, refined))
+    files["report.md"].write_text(_report(scene, patches, F, solution, stages, refined, choice))
     if progress:
         print(f"wrote {out}/: {', '.join(OUTPUTS)}")
     return {"folder": out, "files": files, "stages": stages, "solution": solution}
 
 
-def _report(scene, patches, F, solution, stages, refined=None) -> str:
+def _report(scene, patches, F, solution, stages, refined=None, choice=None) -> str:
     mib = lambda b: "-" if b is None else f"{b / 2 ** 20:.0f}"
     rows = "\n".join(f"| {name} | {seconds:.2f} | {mib(memory)} |"
                      for name, (seconds, memory) in stages.items())
     chosen = solution.parameters.get("auto")
+    chosen_by = "" if choice is None else f" (chose {choice.reason})"
     power = solution.power()
     mesh = f"{patches.n} patches"
     if refined is not None:
@@ -119,7 +133,7 @@ def _report(scene, patches, F, solution, stages, refined=None) -> str:
 
 ![The patches, flat: one radiosity each](flat_wireframe.png)
 
-- {mesh}; form factors `{F.method}` {dict(F.parameters)}; row sums
+- {mesh}; form factors `{F.method}` {dict(F.parameters)}{chosen_by}; row sums
   {F.row_sums().min():.4f} .. {F.row_sums().max():.4f}
 - solver `{solution.solver}`{f' (auto: {chosen})' if chosen else ''}: {solution.steps} steps,
   residual {solution.history['residual'][-1]:.1e}, {'converged' if solution.converged else 'NOT converged'}

@@ -49,3 +49,22 @@ def test_run_adaptive_refines_and_shows_the_elements(tmp_path):
     plain = run("cube_in_cube", tmp_path / "plain", knobs={"resolution": 16}, progress=False,
                 size=(80, 60))["solution"]
     assert solution.power() == pytest.approx(plain.power(), rel=0.03)
+
+
+def test_run_chooses_the_method_for_an_accuracy_or_a_budget_and_says_so(tmp_path, capsys):
+    from prosim.trade import choose
+
+    out = tmp_path / "cube"
+    assert main(["run", "cube_in_cube", "--out", str(out), "--patch-size", "0.5",
+                 "--accuracy", "0.05"]) == 0
+    report = (out / "report.md").read_text()
+    assert "(chose " in report and "RMS error <= 0.05" in report
+    chosen = report.split("(chose ")[1].split(":")[0]
+    assert f"form factors `{chosen.split()[0]}`" in report
+    # the choice is choose()'s: the fastest setting whose calibration error was within 0.05
+    assert choose(341, accuracy=0.05).error <= 0.05
+    assert main(["run", "cube_in_cube", "--out", str(tmp_path / "b"), "--budget", "1e-6"]) == 2
+    assert "nothing fits" in capsys.readouterr().err
+    assert main(["run", "cube_in_cube", "--out", str(tmp_path / "c"), "--budget", "9",
+                 "--method", "hemicube"]) == 2
+    assert "without --method" in capsys.readouterr().err

@@ -16,8 +16,9 @@ def _median_time(function, repeats):
     return statistics.median(times), result
 
 
-def bench_scenes(quick=False):
-    """Per scene: CSG (load + booleans) and meshing time, patch counts at two patch sizes."""
+def bench_scenes(quick=False) -> list[dict]:
+    """Per scene: CSG (load + booleans) and meshing time, patch counts at two patch sizes.
+    Prints them; returns a dict per scene."""
     from .. import load_scene, make_patches
     from ..patches import default_max_edge
     from ..scene.loader import available_scenes
@@ -27,22 +28,141 @@ def bench_scenes(quick=False):
           f"Python {platform.python_version()}")
     print(f"{'scene':18s} {'csg s':>7s} {'h1':>7s} {'patches':>8s} {'mesh s':>7s} "
           f"{'h2':>7s} {'patches':>8s} {'mesh s':>7s} {'min angle':>9s} {'max aspect':>10s}")
+    records = []
     for name in available_scenes():
         csg, scene = _median_time(lambda: load_scene(name), repeats)
+        record = {"scene": name, "csg seconds": csg}
         h1 = default_max_edge(scene)
         h2 = 0.1 if name.startswith("room") else h1 / 2
         row = [f"{name:18s} {csg:7.2f}"]
         for h in (h1, h2):
             t, patches = _median_time(lambda: make_patches(scene, max_edge=h), repeats)
             row.append(f"{h:7.3f} {patches.n:8d} {t:7.2f}")
+            record.setdefault("meshes", []).append({"max_edge": h, "patches": patches.n,
+                                                    "seconds": t})
         q = patches.quality()
         row.append(f"{q['min_triangle_angle']:9.1f} {q['max_quad_aspect']:10.2f}")
         print(" ".join(row), flush=True)
+        records.append({**record, "min triangle angle": q["min_triangle_angle"],
+                        "max quad aspect": q["max_quad_aspect"]})
+    return records
 
 
-def run(what: str, quick: bool = False):
+def benches() -> dict:
+    """name -> bench function (each prints its figures and returns them)."""
     from .adaptive import bench_adaptive
     from .formfactors import bench_formfactors
+    from .peers import bench_peers
+    from .scaling import bench_scaling
     from .solvers import bench_solvers
-    {"scenes": bench_scenes, "formfactors": bench_formfactors,
-     "solvers": bench_solvers, "adaptive": bench_adaptive}[what](quick=quick)
+    return {"scenes": bench_scenes, "formfactors": bench_formfactors, "solvers": bench_solvers,
+            "adaptive": bench_adaptive, "scaling": bench_scaling, "peers": bench_peers}
+
+
+def machine() -> dict:
+    """What the figures were measured on: processor, cores, memory, versions."""
+    import importlib.metadata as metadata
+
+    import psutil
+
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as info:
+            model = next(line.split(":", 1)[1].strip() for line in info
+                         if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    versions = {}
+    for package in ("prosim", "numpy", "scipy", "jax", "embreex", "pyvista", "build123d",
+                    "manifold3d", "nlopt", "pyviewfactor"):
+        try:
+            versions[package] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            pass
+    try:
+        import jax
+        devices = [str(d) for d in jax.devices()]
+    except Exception:       # jax is a dependency; a broken backend must not stop the record
+        devices = []
+    return {"processor": model, "cores": os.cpu_count(), "system": platform.platform(),
+            "python": platform.python_version(),
+            "memory GiB": round(psutil.virtual_memory().total / 2 ** 30, 1),
+            "jax devices": devices, "versions": versions,
+            "date": time.strftime("%Y-%m-%d %H:%M:%S %Z")}
+
+
+class _Tee:
+    """Writes to the terminal and keeps a copy (what each bench printed goes in the JSON)."""
+
+    def __init__(self, stream):
+        import io
+        self.stream, self.copy = stream, io.StringIO()
+
+    def write(self, text):
+        self.copy.write(text)
+        return self.stream.write(text)
+
+    def flush(self):
+        self.stream.flush()
+
+
+def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool = False):
+    """One bench by name, or ``"all"``: every bench in turn, then ``out/bench.json`` (the
+    machine, and per bench its seconds, returned figures and printed text) and the plots
+    (``out/*.png``, :mod:`prosim.bench.plots`). pyviewfactor missing: that bench is skipped
+    with the install hint in the JSON."""
+    import contextlib
+    import sys
+    from pathlib import Path
+
+    from ..errors import ProsimError
+
+    table = benches()
+    if what != "all":
+        return table[what](quick=quick)
+    out = Path(out)
+    if (out / "bench.json").exists() and not force:
+        raise ProsimError(f"{out / 'bench.json'} exists: give another --out, or --force to "
+                          "overwrite it")
+    record = {"machine": machine(), "quick": bool(quick or os.environ.get("PROSIM_QUICK") == "1"),
+              "benches": {}}
+    for name, bench in table.items():
+        print(f"\n===== prosim bench {name}", flush=True)
+        tee = _Tee(sys.stdout)
+        start = time.perf_counter()
+        try:
+            with contextlib.redirect_stdout(tee):
+                figures = bench(quick=quick)
+            entry = {"figures": figures}
+        except ProsimError as exc:          # an optional extra that is not installed
+            print(f"skipped: {exc}", flush=True)
+            entry = {"skipped": str(exc)}
+        record["benches"][name] = {"seconds": time.perf_counter() - start, **entry,
+                                   "printed": tee.copy.getvalue()}
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "bench.json").write_text(to_json(record))
+    from .plots import plot_all
+    pictures = plot_all(record, out)
+    print(f"\nwrote {out / 'bench.json'} and {', '.join(str(p) for p in pictures)}")
+    return record
+
+
+def to_json(record) -> str:
+    """Strict JSON of a record of dicts, lists, numbers and numpy values; nan and inf (no
+    JSON number) become null."""
+    import json
+    import math
+
+    import numpy as np
+
+    def plain(value):
+        if isinstance(value, dict):
+            return {str(k): plain(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple, np.ndarray)):
+            return [plain(v) for v in value]
+        if isinstance(value, (np.integer, np.bool_)):
+            return value.item()
+        if isinstance(value, (float, np.floating)):
+            return float(value) if math.isfinite(value) else None
+        return value
+    return json.dumps(plain(record), indent=1, allow_nan=False)

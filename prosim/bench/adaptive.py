@@ -41,7 +41,8 @@ PICTURED = 0.1          # the adaptive run drawn, beside the uniform mesh neares
 FLOOR = 0.5             # the second adaptive series starts from a uniform mesh of this size
 
 
-def bench_adaptive(quick=False, out="prosim-bench/adaptive"):
+def bench_adaptive(quick=False, out="prosim-bench/adaptive") -> list[dict]:
+    """Prints the tables and writes the pictures; returns a dict per mesh measured."""
     from .. import load_scene, make_patches
     from ..adaptive import mesh_error, refine, substructure
     from ..formfactors import get_method
@@ -54,6 +55,7 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive"):
     out.mkdir(parents=True, exist_ok=True)
     print(f"prosim bench adaptive: hemicube {method.resolution}, {os.cpu_count()} cores; "
           f"pictures in {out}/")
+    records = []
     for scene_name, (base, fine) in (QUICK_CASES if quick else CASES).items():
         patches = make_patches(load_scene(scene_name), max_edge=base)
         root = Hierarchy.of(patches)
@@ -77,6 +79,10 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive"):
               f"{'gouraud rms':>11s} {'max':>7s} {'unclipped rms':>13s}")
 
         def line(label, tree, seconds, errors, extra=""):
+            records.append({"scene": scene_name, "mesh": label, "elements": len(tree.leaves),
+                            "seconds": seconds, **dict(zip(
+                                ("flat rms", "flat max", "gouraud rms", "gouraud max",
+                                 "unclipped flat rms"), errors))})
             print(f"{label:18s} {len(tree.leaves):9d} {seconds:8.2f} {errors[0]:9.4f} "
                   f"{errors[1]:7.3f} {errors[2]:11.4f} {errors[3]:7.3f} {errors[4]:13.4f}"
                   f"{extra}", flush=True)
@@ -128,6 +134,7 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive"):
         shown = next(a for a in series[None] if a[0] == PICTURED)
         _pictures(out, scene_name, min(uniform, key=lambda u: abs(len(u[1].leaves) -
                                                                  len(shown[1].leaves))), shown)
+    return records
 
 
 def _at_equal_error(runs, column, target):

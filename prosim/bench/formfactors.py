@@ -84,9 +84,12 @@ def _blocked_reference(n, order=8):
     return 0.5 * (lower + higher), float(np.abs(lower - higher).max())
 
 
-def bench_formfactors(quick=False):
+def bench_formfactors(quick=False) -> list[dict]:
+    """Prints the figures; returns them, one dict per method setting and case."""
     from ..formfactors import METHODS, get_method
     from ..formfactors import closed_forms as cf
+
+    records = []
 
     sizes = (2, 4, 8) if quick else (2, 4, 8, 16)
     print("prosim bench formfactors: errors against closed forms / analytic; time; peak memory")
@@ -111,10 +114,15 @@ def bench_formfactors(quick=False):
                 seconds.append(t)
             print(f"(a) facing squares 0.1..5 apart: max abs error {max(errors):.2e}, "
                   f"median {np.median(seconds) * 1e3:.1f} ms per pair")
+            setting = {"method": name, "knobs": dict(knobs)}
+            records.append({**setting, "case": "a", "error": max(errors),
+                            "seconds": float(np.median(seconds))})
             wall = np.array([[0, 0, 0], [0, 1, 0], [0, 1, 1], [0, 0, 1]], float)
             value, t = _pair(method, square, wall)
             print(f"(b) perpendicular squares, shared edge: abs error "
                   f"{abs(value - cf.perpendicular_rectangles(1, 1, 1)):.2e}, {t * 1e3:.1f} ms")
+            records.append({**setting, "case": "b", "seconds": t,
+                            "error": abs(value - cf.perpendicular_rectangles(1, 1, 1))})
             times = []
             for n in sizes:
                 patches = unit_cube(n)
@@ -138,6 +146,10 @@ def bench_formfactors(quick=False):
                       f"{patches.n ** 2 / t:9.3g} entries/s, peak {peak / 2 ** 20:6.1f} MiB, "
                       f"face error {np.abs(per_face - exact_face).max():.1e}, entry error "
                       f"{entry_text}, row-sum error {np.abs(F.row_sums() - 1).max():.1e}")
+                records.append({**setting, "case": "c", "n": n, "patches": patches.n,
+                                 "seconds": t, "peak bytes": peak, "entry error": float(entry),
+                                 "face error": float(np.abs(per_face - exact_face).max()),
+                                 "row-sum error": float(np.abs(F.row_sums() - 1).max())})
             if len(sizes) > 2:
                 slope = np.polyfit(np.log(sizes[1:]), np.log(times[1:]), 1)[0]
                 print(f"    time ~ n^{slope:.2f} (patches^{slope / 2:.2f})")
@@ -149,3 +161,8 @@ def bench_formfactors(quick=False):
                       f"peak {peak / 2 ** 20:6.1f} MiB, entry error "
                       f"{np.abs(F.matrix - blocked[n]).max():.1e}, row-sum error "
                       f"{np.abs(F.row_sums() - 1).max():.1e}{note}")
+                records.append({**setting, "case": "d", "n": n, "patches": patches.n,
+                                "seconds": t, "peak bytes": peak,
+                                "entry error": float(np.abs(F.matrix - blocked[n]).max()),
+                                "row-sum error": float(np.abs(F.row_sums() - 1).max())})
+    return records

@@ -30,10 +30,11 @@ QUICK_MATRIX_FREE = ("room", 0.3, 0.2)
 ORDER = ("direct", "cg", "gauss_seidel", "jacobi", "southwell", "progressive")
 
 
-def bench_solvers(quick=False):
+def bench_solvers(quick=False) -> dict:
+    """Prints the figures; returns them: ``stored`` (a dict per case and solver) and
+    ``matrix free``."""
     quick = quick or os.environ.get("PROSIM_QUICK") == "1"
-    _table(quick)
-    _in_child(_matrix_free, quick)
+    return {"stored": _table(quick), "matrix free": _in_child(_matrix_free, quick)}
 
 
 def _in_child(target, *args):
@@ -61,6 +62,7 @@ def _table(quick):
     from ..solvers.base import make_problem
 
     cases = QUICK_CASES if quick else CASES
+    records = []
     print(f"prosim bench solvers: to relative residual {TOL:g}; form factors: hemicube 32; "
           f"{os.cpu_count()} cores; each solver in a process of its own")
     with tempfile.TemporaryDirectory() as folder:
@@ -88,8 +90,13 @@ def _table(quick):
                     print(f"{name:14s} {solution.steps:7d} {seconds:8.2f} {extra / 2 ** 20:9.0f} "
                           f"{solution.history['residual'][-1]:9.1e}  "
                           f"{_notes(name, solution, error, reciprocal)}", flush=True)
+                    records.append({"scene": scene_name, "patches": patches.n, "solver": name,
+                                    "steps": solution.steps, "seconds": seconds,
+                                    "extra bytes": extra, "max difference to direct": error,
+                                    "residual": float(solution.history["residual"][-1])})
                 picked, _, why = choose(make_problem(patches, F))
                 print(f"auto picks {picked}: {why}")
+    return records
 
 
 def _one_solver(case, name, knobs):
@@ -160,3 +167,5 @@ def _matrix_free(quick):
           f"{highest / 2 ** 20:.0f} MiB ({before / 2 ** 20:.0f} MiB before the solve, with the "
           f"patches and the libraries); unshot power {', '.join(marks)}; residual "
           f"{solution.history['residual'][-1]:.3f}", flush=True)
+    return {"scene": scene_name, "patches": patches.n, "shots": solution.steps * shots,
+            "seconds": seconds, "peak bytes": highest, "tol": tol}

@@ -18,6 +18,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import ProsimError
+from ..memory import check_room
 from ..records import FormFactors, Patches
 
 
@@ -63,6 +64,13 @@ class FormFactorMethod:
         transmits light ("auto": when some patch does; True: every patch; False: none).
         """
         self._check(patches)
+        transmitting = back is True or (back == "auto" and patches.transmittance.max() > 0)
+        check_room(8 * patches.n ** 2 * (2 if transmitting else 1),
+                   f"the {patches.n} x {patches.n} form-factor matrix"
+                   + (" and its back factors" if transmitting else ""),
+                   "Solve without storing it (prosim.solve(patches, None, 'progressive', "
+                   f"method={self.name!r}): rows on demand), or mesh coarser (a larger "
+                   "max_edge / --patch-size).")
         start = time.perf_counter()
         matrix, counts = self._matrix(patches, progress)
         behind = None
@@ -83,6 +91,9 @@ class FormFactorMethod:
                 counts[f"back {key}"] = counts.get(f"back {key}", 0) + value
         seconds = time.perf_counter() - start
         nbytes = int(matrix.nbytes) + (0 if behind is None else int(behind.nbytes))
+        for owned in (matrix, behind):    # the record takes them as they are, without a copy
+            if owned is not None:
+                owned.setflags(write=False)
         cost = {"seconds": seconds, "bytes": nbytes, **counts}
         return FormFactors(matrix, patches.areas, self.name, self.parameters(), cost,
                            back=behind)
@@ -191,7 +202,8 @@ class PairwiseMethod(FormFactorMethod):
             for done in as_completed([pool.submit(batch, start) for start in starts]):
                 _add(totals, done.result())
                 bar.update()
-        return exchange / patches.areas[:, None], totals
+        exchange /= patches.areas[:, None]     # in place: one n x n, not two
+        return exchange, totals
 
     def _rows(self, patches, rows):
         return self._pair_rows(patches, rows, back=False)

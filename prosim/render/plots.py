@@ -53,22 +53,33 @@ def convergence_plot(solutions, filename, key: str = "residual") -> None:
     plt.close(figure)
 
 
+def luminance_errors(radiosity: np.ndarray, reference: Solution,
+                     pictured: bool = False) -> np.ndarray:
+    """(n,) |L - L_ref| / L_white per patch: L the luminance of a radiosity (n, 3) on the
+    reference's patches, L_white the luminance that the reference's exposure shows near
+    white (the bright end of the lit surfaces, not a lamp). ``pictured``: both luminances
+    first clipped at the picture's white (1 / exposure), above which a picture shows no
+    difference."""
+    exposure = auto_exposure(reference.patches, reference.radiosity)
+    mine, theirs = np.asarray(radiosity) @ LUMINANCE, reference.radiosity @ LUMINANCE
+    if pictured:
+        mine, theirs = np.minimum(mine, 1 / exposure), np.minimum(theirs, 1 / exposure)
+    return np.abs(mine - theirs) / (KEY / exposure)
+
+
 def error_plot(solutions, reference: Solution, filename) -> dict:
     """Error against time: for each solution (a Solution or a mapping name -> Solution, solved
     with ``keep_states=True``), the area-weighted RMS of |L - L_ref| / L_white over its
     recorded states against the seconds they were reached (L: luminance; L_white as in
     :func:`comparison`). Returns name -> (seconds (s,), errors (s,))."""
-    patches = reference.patches
-    scale = KEY / auto_exposure(patches, reference.radiosity)
-    luminance = reference.radiosity @ LUMINANCE
-    weights = patches.areas / patches.areas.sum()
+    weights = reference.patches.areas / reference.patches.areas.sum()
     curves = {}
     plt = _pyplot()
     figure, axes = plt.subplots(figsize=(6, 3.6), dpi=100)
     for name, solution in _named(solutions).items():
         if not solution.states:
             raise ValueError(f"{name!r} kept no states; solve with keep_states=True")
-        errors = np.array([np.sqrt(weights @ ((state @ LUMINANCE - luminance) / scale) ** 2)
+        errors = np.array([np.sqrt(weights @ luminance_errors(state, reference) ** 2)
                            for state in solution.states])
         seconds = np.asarray(solution.history["seconds"])[:len(errors)]
         curves[name] = (seconds, errors)
@@ -104,10 +115,7 @@ def comparison(solutions: Mapping[str, Solution], reference: Solution, filename,
             raise ValueError(f"{name!r} has {len(solution.radiosity)} patches, the reference "
                              f"{len(reference.radiosity)}: compare solutions of the same patches")
     exposure = auto_exposure(patches, reference.radiosity)
-    luminance = reference.radiosity @ LUMINANCE
-    scale = KEY / exposure
-    errors = {name: np.abs(s.radiosity @ LUMINANCE - luminance) / scale
-              for name, s in solutions.items()}
+    errors = {name: luminance_errors(s.radiosity, reference) for name, s in solutions.items()}
     # the colour scale ends at the worst 98th percentile by area (a few patches at a lamp
     # would leave the rest black); the largest error is in each map's title
     top = max(weighted_percentile(e, patches.areas, 98) for e in errors.values()) or 1e-12

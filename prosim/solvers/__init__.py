@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 
+from ..memory import check_room
 from ..records import FormFactors, Patches, Solution
 from ..registry import instantiate
 from .base import Problem, Solver, SolverError, make_problem, run
@@ -59,6 +60,12 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
     if chosen.needs_matrix and problem.matrix is None:
         raise SolverError(f"solver {chosen.name!r} needs the form-factor matrix; pass "
                           "form_factors=prosim.form_factors(patches, ...), or use 'progressive'")
+    copies = chosen.matrix_copies(problem)
+    if copies:
+        check_room(copies * 8 * problem.n ** 2 * (1 if problem.back is None else 2),
+                   f"solver {chosen.name!r} ({copies} {'copy' if copies == 1 else 'copies'} of the {problem.n} x {problem.n} "
+                   "matrix)", "Use solver='auto' (it plans by memory), or 'progressive' with "
+                   "device=False (shoots from the stored rows, no copy), or mesh coarser.")
     solution = run(chosen, problem, tol, max_steps, progress, keep_states)
     if why is None:
         return solution

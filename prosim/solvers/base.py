@@ -155,6 +155,11 @@ class Solver:
         """About how many steps reaching ``tol`` takes (1 when it does not depend on rho)."""
         return 1.0
 
+    def matrix_copies(self, problem: Problem) -> int:
+        """How many n x n arrays (each of F and T) the solve allocates beside the problem's own,
+        at its peak: one device copy for the jax kernels."""
+        return 0 if problem.matrix is None else 1
+
 
 def run(solver: Solver, problem: Problem, tol: float, max_steps: int, progress: bool = False,
         keep_states: bool = False) -> Solution:

@@ -19,6 +19,9 @@ class Direct(Solver):
     name: ClassVar[str] = "direct"
     kind: ClassVar[str] = "direct"
 
+    def matrix_copies(self, problem):
+        return 2     # the band operator I - K, factored in place, and scipy's working copy
+
     def init(self, problem):
         return {"radiosity": problem.emission.copy(), "residual": problem.residual(problem.emission),
                 "factored": 0}

@@ -52,6 +52,9 @@ class ProgressiveRefinement(Solver):
         if not (isinstance(self.shots_per_step, (int, np.integer)) and self.shots_per_step >= 1):
             raise SolverError(f"progressive: shots_per_step is {self.shots_per_step!r}; give >= 1")
 
+    def matrix_copies(self, problem):
+        return 1 if problem.matrix is not None and self.device else 0
+
     def init(self, problem):
         b = problem.emission.copy()
         state = {"radiosity": b, "residual": b.copy(), "shots": 0}

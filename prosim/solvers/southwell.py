@@ -34,6 +34,9 @@ class Southwell(Solver):
         if not (isinstance(self.per_step, (int, np.integer)) and self.per_step >= 0):
             raise SolverError(f"southwell: per_step is {self.per_step!r}; give 0 (a sweep) or more")
 
+    def matrix_copies(self, problem):
+        return 2     # F^T on the device, built from a numpy transpose
+
     def init(self, problem):
         b = problem.emission.copy()
         # the columns of F (and T) are what a relaxation spreads: kept contiguous (F^T)

@@ -1,0 +1,47 @@
+"""The benches' shared parts: strict JSON, fitted exponents, the scaling case, the peers' hint."""
+import builtins
+import json
+
+import numpy as np
+import pytest
+
+from prosim.bench import machine, to_json
+from prosim.bench.scaling import cube_case, fitted_exponent
+from prosim.errors import ProsimError
+
+
+def test_bench_json_is_strict_and_keeps_numpy_values():
+    text = to_json({"a": np.float64(0.5), "b": [np.int64(3), float("nan")], "c": np.arange(2),
+                    "d": {"e": float("inf"), 1: True}})
+    assert json.loads(text) == {"a": 0.5, "b": [3, None], "c": [0, 1], "d": {"e": None, "1": True}}
+
+
+def test_machine_details_name_the_cores_memory_and_versions():
+    details = machine()
+    assert details["cores"] >= 1 and details["memory GiB"] > 0
+    assert {"numpy", "jax", "prosim"} <= set(details["versions"])
+
+
+def test_fitted_exponents_recover_a_power_law_above_the_fixed_costs():
+    n = np.array([100, 300, 1000, 3000, 10000])
+    assert fitted_exponent(n, 5e-6 * n ** 2.0 + np.where(n < 700, 3.0, 0)) == pytest.approx(2.0)
+    assert np.isnan(fitted_exponent([100, 200], [1, 2]))
+
+
+def test_the_scaling_case_is_the_lit_cube_around_a_cube():
+    patches = cube_case(4)
+    assert patches.n == 6 * 16 + 6 * 4 and patches.emission.min() == 1
+
+
+def test_the_peers_bench_names_the_extra_to_install(monkeypatch):
+    from prosim.bench.peers import bench_peers
+
+    real = builtins.__import__
+
+    def without(name, *args, **kwargs):
+        if name == "pyviewfactor":
+            raise ImportError("no pyviewfactor")
+        return real(name, *args, **kwargs)
+    monkeypatch.setattr(builtins, "__import__", without)
+    with pytest.raises(ProsimError, match=r'pip install -e "\.\[peers\]"'):
+        bench_peers(quick=True)
