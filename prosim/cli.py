@@ -94,6 +94,14 @@ def cmd_compare(args):
             quick=args.quick or None, force=args.force)
 
 
+def cmd_design(args):
+    from .design.command import design
+    design(args.scene, args.out, parts=args.part, at_least=args.at_least,
+           uniform=args.uniformity, vary=args.vary, lighten=args.lighten,
+           algorithms=args.algorithm or ("SLSQP", "COBYLA"), resolution=args.resolution,
+           force=args.force)
+
+
 def cmd_bench(args):
     from .bench import run
     run(args.what, quick=args.quick, out=args.out, force=args.force)
@@ -157,6 +165,25 @@ def main(argv=None):
     c.add_argument("--quick", action="store_true", help="fewer, cheaper settings")
     c.add_argument("--force", action="store_true", help="overwrite an earlier comparison")
     c.set_defaults(func=cmd_compare)
+    d = sub.add_parser("design", help="luminaire brightness (and wall lightness) for a target "
+                       "illuminance and uniformity with the least light (jax + nlopt)")
+    d.add_argument("scene", nargs="?", default="room", help="scene name or .py/.toml file")
+    d.add_argument("--part", action="append", metavar="NAME=MATERIAL[,up|down][,z=LO:HI]",
+                   help="name a part (repeatable)", default=[])
+    d.add_argument("--at-least", action="append", metavar="PART=LUX", default=[],
+                   help="least mean illuminance on a part")
+    d.add_argument("--uniformity", action="append", metavar="PART=RATIO", default=[],
+                   help="least min / mean illuminance on a part")
+    d.add_argument("--vary", action="append", metavar="MATERIAL", default=[],
+                   help="an emitting material whose brightness may change (repeatable)")
+    d.add_argument("--lighten", action="append", metavar="MATERIAL", default=[],
+                   help="a material whose reflectance may change (repeatable)")
+    d.add_argument("--algorithm", action="append", choices=["SLSQP", "CCSAQ", "MMA", "COBYLA"],
+                   help="nlopt algorithm (repeatable; default SLSQP and COBYLA, compared)")
+    d.add_argument("--resolution", type=int, default=32, help="hemicube resolution")
+    d.add_argument("--out", default=None, help="output folder (default prosim-out/design-SCENE)")
+    d.add_argument("--force", action="store_true", help="overwrite an earlier design")
+    d.set_defaults(func=cmd_design)
     b = sub.add_parser("bench", help="benchmarks that print figures")
     b.add_argument("what", nargs="?", default="all",
                    choices=["all", "scenes", "formfactors", "solvers", "adaptive", "scaling",

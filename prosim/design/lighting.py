@@ -148,6 +148,21 @@ def mean_over(values, areas, where):
     return (a @ values[where]) / a.sum()
 
 
+SOFTNESS = 2e-3     # of the smooth minimum below: it is below the true one by at most
+                    # SOFTNESS * ln(patches), a margin on the safe side
+
+
+def uniformity(values, areas, where):
+    """min / mean of ``values`` (n,) over the patches ``where``, as a smooth lower bound
+    (softmin, by log-sum-exp, SOFTNESS of the mean): differentiable, and never above the
+    true ratio, so a constraint on it is met by the true one too."""
+    import jax.numpy as jnp
+    from jax.scipy.special import logsumexp
+
+    ratio = values[where] / mean_over(values, areas, where)
+    return -SOFTNESS * logsumexp(-ratio / SOFTNESS)
+
+
 @dataclasses.dataclass
 class Outcome:
     """What an optimisation found: the variables, the objective, each constraint's value

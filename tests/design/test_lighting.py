@@ -68,3 +68,16 @@ def test_an_infeasible_target_is_a_clear_error(room):
         most = float(lux(model, model.bounds[1]))
     with pytest.raises(DesignError, match="'desk lux' falls short"):
         optimise(model, flux, {"desk lux": lambda m, x: lux(m, x) / (10 * most) - 1}, "SLSQP")
+
+
+def test_the_smooth_uniformity_never_exceeds_the_true_one_and_stays_close():
+    from prosim.design.lighting import SOFTNESS, uniformity
+
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        values, areas = rng.uniform(100, 500, 50), rng.uniform(0.1, 1.0, 50)
+        where = np.flatnonzero(rng.random(50) < 0.5)
+        with float64():
+            smooth = float(uniformity(values, areas, where))
+        true = values[where].min() / (areas[where] @ values[where] / areas[where].sum())
+        assert true - SOFTNESS * np.log(len(where)) <= smooth <= true + 1e-12   # rounding
