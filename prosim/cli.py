@@ -136,7 +136,8 @@ def main(argv=None):
     f.set_defaults(func=cmd_formfactors)
     r = sub.add_parser("run", help="the whole job: mesh, form factors, solve, pictures, report")
     r.add_argument("scene", nargs="?", default="room", help="scene name or .py/.toml file")
-    r.add_argument("--method", default=None, help="form-factor method (registry name; default hemicube)")
+    r.add_argument("--method", default=None,
+                   help="form-factor method (registry name; default hemicube)")
     r.add_argument("-k", "--knob", action="append", metavar="NAME=VALUE",
                    help="method parameter (repeatable)")
     r.add_argument("--solver", default="auto", help="solver name, or auto")

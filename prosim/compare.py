@@ -133,7 +133,8 @@ def compare(scene_name, out=None, patch_size: float | None = None, params=None,
     from .formfactors.base import quick as quick_mode
 
     quick = quick_mode() if quick is None else quick
-    out = Path(out) if out is not None else Path("prosim-out") / f"compare-{Path(str(scene_name)).stem}"
+    stem = Path(str(scene_name)).stem
+    out = Path(out) if out is not None else Path("prosim-out") / f"compare-{stem}"
     files = {name: out / name for name in ("table.md", "results.json", "pareto.png")}
     earlier = [name for name, path in files.items() if path.exists()]
     if earlier and not force:

@@ -6,8 +6,9 @@ patches. Per size, each in a process of its own: the hemicube (resolution 32) ma
 ``analytic`` (up to ``PAIRWISE_LIMIT`` patches: every pair), ``jacobi`` and ``direct``
 (up to ``DIRECT_UP_TO``) to a residual of 1e-6, with time and the rise of the process's
 resident-memory peak. Then ``progressive`` with no matrix (hemicube rows on demand) at and
-beyond the largest, for ``SHOTS`` shots (time a shot, and memory). Exponents: least squares of log time (or
-memory) on log patches over the sizes from 700 patches on (below, fixed costs dominate).
+beyond the largest, for ``SHOTS`` shots (time a shot, and memory). Exponents: least squares
+of log time (or memory) on log patches over the sizes from 700 patches on (below, fixed
+costs dominate).
 And where a stored matrix stops fitting in this machine's memory.
 """
 from __future__ import annotations
@@ -124,7 +125,7 @@ def bench_scaling(quick=False) -> dict:
         cells = []
         for c in columns:
             s, b = row.get(f"{c} s"), row.get(f"{c} bytes")
-            cells.append(f"{s:11.2f} {b / 2 ** 20:7.0f}" if s is not None else f"{'-':>11s} {'-':>7s}")
+            cells.append(f"{'-':>11s} {'-':>7s}" if s is None else f"{s:11.2f} {b / 2 ** 20:7.0f}")
         print(f"{row['patches']:8d} " + " ".join(cells) + f" {row['jacobi steps']:12d}", flush=True)
     n = [r["patches"] for r in rows]
     exponents = {}

@@ -54,13 +54,17 @@ def _pairs(texts, what):
 def design(scene_name, out=None, parts=(), at_least=(), uniform=(), vary=(), lighten=(),
            algorithms=("SLSQP", "COBYLA"), resolution: int = 32, force=False,
            progress=True) -> dict:
+    """Optimise a scene's lighting (see the module's text) and write ``out``: report.md,
+    before.png, after.png. Returns ``outcomes`` (algorithm -> Outcome), ``best``, ``figures``
+    (before / after: flux, and per part its mean lux and min / mean) and ``folder``."""
     from .. import load_scene, make_patches, render
     from ..formfactors import form_factors
     from ..records import Solution
     from ..render.tonemap import auto_exposure
     from .differentiable import float64
 
-    out = Path(out) if out is not None else Path("prosim-out") / f"design-{Path(str(scene_name)).stem}"
+    stem = Path(str(scene_name)).stem
+    out = Path(out) if out is not None else Path("prosim-out") / f"design-{stem}"
     earlier = [name for name in OUTPUTS if (out / name).exists()]
     if earlier and not force:
         raise ProsimError(f"{out} already holds a design ({', '.join(earlier)}); give another "
@@ -87,11 +91,15 @@ def design(scene_name, out=None, parts=(), at_least=(), uniform=(), vary=(), lig
     model = LightingModel(patches, form_factors(patches, "hemicube", resolution=resolution),
                           variables)
     areas = patches.areas
-    constraints = {f"{name} >= {lux:g} lux": (lambda m, x, w=named[name], lux=lux:
-                                              mean_over(m.illuminance(x), areas, w) / lux - 1)
+    def at_least_lux(where, lux):
+        return lambda m, x: mean_over(m.illuminance(x), areas, where) / lux - 1
+
+    def at_least_uniform(where, u):
+        return lambda m, x: uniformity(m.illuminance(x), areas, where) / u - 1
+
+    constraints = {f"{name} >= {lux:g} lux": at_least_lux(named[name], lux)
                    for name, lux in targets.items()}
-    constraints.update({f"{name} uniformity >= {u:g}": (lambda m, x, w=named[name], u=u:
-                                                        uniformity(m.illuminance(x), areas, w) / u - 1)
+    constraints.update({f"{name} uniformity >= {u:g}": at_least_uniform(named[name], u)
                         for name, u in uniformities.items()})
     scale = float(np.asarray(model.flux(model.start)))
     outcomes = {}

@@ -138,7 +138,8 @@ class LightingModel:
         """Lumens the luminaires emit: 683 sum_i A_i Y(E_i)."""
         import jax.numpy as jnp
         emission = self.materials(x)[0]
-        return LUMENS_PER_WATT * jnp.asarray(self.patches.areas) @ (emission @ jnp.asarray(LUMINANCE))
+        luminance = emission @ jnp.asarray(LUMINANCE)
+        return LUMENS_PER_WATT * jnp.asarray(self.patches.areas) @ luminance
 
 
 def mean_over(values, areas, where):

@@ -62,9 +62,10 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
                           "form_factors=prosim.form_factors(patches, ...), or use 'progressive'")
     copies = chosen.matrix_copies(problem)
     if copies:
-        check_room(copies * 8 * problem.n ** 2 * (1 if problem.back is None else 2),
-                   f"solver {chosen.name!r} ({copies} {'copy' if copies == 1 else 'copies'} of the {problem.n} x {problem.n} "
-                   "matrix)", "Use solver='auto' (it plans by memory), or 'progressive' with "
+        n, plural = problem.n, "copy" if copies == 1 else "copies"
+        check_room(copies * 8 * n ** 2 * (1 if problem.back is None else 2),
+                   f"solver {chosen.name!r} ({copies} {plural} of the {n} x {n} matrix)",
+                   "Use solver='auto' (it plans by memory), or 'progressive' with "
                    "device=False (shoots from the stored rows, no copy), or mesh coarser.")
     solution = run(chosen, problem, tol, max_steps, progress, keep_states)
     if why is None:

@@ -20,7 +20,7 @@ class Direct(Solver):
     kind: ClassVar[str] = "direct"
 
     def matrix_copies(self, problem):
-        return 2     # the band operator I - K, factored in place, and scipy's working copy
+        return 2     # at its peak with coloured bands (prosim bench solvers); 1 when grey
 
     def init(self, problem):
         return {"radiosity": problem.emission.copy(), "residual": problem.residual(problem.emission),
