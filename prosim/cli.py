@@ -185,7 +185,8 @@ def main(argv=None):
     d.add_argument("--out", default=None, help="output folder (default prosim-out/design-SCENE)")
     d.add_argument("--force", action="store_true", help="overwrite an earlier design")
     d.set_defaults(func=cmd_design)
-    b = sub.add_parser("bench", help="benchmarks that print figures")
+    b = sub.add_parser("bench", help="benchmarks that print figures (with no name: all of "
+                       "them, into bench.json and plots)")
     b.add_argument("what", nargs="?", default="all",
                    choices=["all", "scenes", "formfactors", "solvers", "adaptive", "scaling",
                             "peers"], help="one bench, or all of them (the default): then "
