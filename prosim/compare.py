@@ -232,7 +232,7 @@ def _solver_sweep(patches, say):
                        back=F.back)
     exact_shot = solve(patches, shot, "direct")
     reciprocal = F.reciprocity_error() <= 1e-9
-    auto, auto_knobs, _ = choose(make_problem(patches, F))
+    auto = choose(make_problem(patches, F))[0]
     say(f"\n{'solvers (default form factors)':40s} {'seconds':>8s} {'RMS':>9s} {'max':>9s} "
         f"{'pictured':>9s} steps", flush=True)
     footnote = "" if reciprocal else (
