@@ -102,6 +102,17 @@ def cmd_design(args):
            force=args.force)
 
 
+def cmd_lessons(args):
+    from .lessons import execute, lessons, write_student_copies
+    if args.action == "copies":
+        for path in write_student_copies(args.out, force=args.force):
+            print(f"wrote {path}")
+        return
+    for lesson in lessons():
+        if not args.names or any(name in lesson.stem for name in args.names):
+            print(f"{lesson.name}: {execute(lesson):.1f} s", flush=True)
+
+
 def cmd_bench(args):
     from .bench import run
     run(args.what, quick=args.quick, out=args.out, force=args.force)
@@ -185,6 +196,14 @@ def main(argv=None):
     d.add_argument("--out", default=None, help="output folder (default prosim-out/design-SCENE)")
     d.add_argument("--force", action="store_true", help="overwrite an earlier design")
     d.set_defaults(func=cmd_design)
+    lesson = sub.add_parser("lessons", help="run the lessons, or write student copies")
+    lesson.add_argument("action", choices=["run", "copies"],
+                        help="run: execute them (a failing cell stops with its traceback); "
+                        "copies: student copies, solutions taken out, into --out")
+    lesson.add_argument("names", nargs="*", help="run only the lessons whose names hold these")
+    lesson.add_argument("--out", default="lessons-student", help="folder for student copies")
+    lesson.add_argument("--force", action="store_true", help="overwrite earlier copies")
+    lesson.set_defaults(func=cmd_lessons)
     b = sub.add_parser("bench", help="benchmarks that print figures (with no name: all of "
                        "them, into bench.json and plots)")
     b.add_argument("what", nargs="?", default="all",

@@ -41,3 +41,25 @@ def box_faces(lo, hi, n: int, inward: bool) -> list[np.ndarray]:
                         p = p[::-1]
                     out.append(p)
     return out
+
+
+def check(what: str, value, expected, rtol: float = 1e-6, atol: float = 0.0) -> None:
+    """A lesson's check cell: ``value`` equals ``expected`` (numbers or arrays) within
+    ``rtol`` / ``atol``, or an AssertionError that says what was expected and what came."""
+    value, expected = np.asarray(value, float), np.asarray(expected, float)
+    if value.shape != expected.shape:
+        raise AssertionError(f"{what}: expected shape {expected.shape}, got {value.shape}")
+    if not np.allclose(value, expected, rtol=rtol, atol=atol):
+        worst = np.abs(value - expected).max()
+        shown = lambda v: np.array2string(v, precision=6, threshold=8)
+        raise AssertionError(f"{what}: expected {shown(expected)} within rtol={rtol:g}, "
+                             f"atol={atol:g}; got {shown(value)} (off by up to {worst:.3g})")
+    print(f"✓ {what}")
+
+
+def check_that(what: str, condition: bool, hint: str) -> None:
+    """A lesson's check cell for a property: ``condition`` holds, or an AssertionError with
+    ``hint`` (what to look at)."""
+    if not condition:
+        raise AssertionError(f"{what}: not yet. {hint}")
+    print(f"✓ {what}")
