@@ -250,10 +250,11 @@ def optimise(model: LightingModel, objective, constraints: dict, algorithm: str 
     outcome = Outcome(algorithm, np.asarray(x), final, values, count["evaluations"], seconds,
                       status, feasibility)
     if not outcome.feasible:
-        worst = min(values, key=values.get)
-        raise DesignError(f"{algorithm} found no design meeting the constraints: {worst!r} "
-                          f"falls short by {-values[worst]:.4g} at the best point "
-                          f"(variables {np.round(x, 4).tolist()} within bounds "
+        short = ", ".join(f"{name!r} falls short by {-value:.4g}" for name, value in
+                          sorted(values.items(), key=lambda item: item[1])
+                          if value < -feasibility)
+        raise DesignError(f"{algorithm} found no design meeting the constraints: {short} at "
+                          f"the best point (variables {np.round(x, 4).tolist()} within bounds "
                           f"{lower.tolist()} .. {upper.tolist()}); relax the target or widen "
                           "the bounds")
     if not gradient_based:
