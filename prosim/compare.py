@@ -161,7 +161,9 @@ def compare(scene_name, out=None, patch_size: float | None = None, params=None,
             "files": files}
 
 
-def _exact_solve(patches, F):
+def exact_solution(patches, F):
+    """The solution of F's system to rounding: LU up to DIRECT_LIMIT patches, above it
+    conjugate gradients to a residual of EXACT_SOLVE_TOL (LU's n^3 would dominate)."""
     from .solvers import DIRECT_LIMIT, solve
 
     if patches.n <= DIRECT_LIMIT:
@@ -180,10 +182,10 @@ def _reference(patches, quick, say):
     a, b = (form_factors(patches, "raycast", samples=samples, seed=seed) for seed in (101, 102))
     mean = FormFactors(0.5 * (a.matrix + b.matrix), patches.areas, "raycast", a.parameters,
                        back=None if a.back is None else 0.5 * (a.back + b.back))
-    reference = _exact_solve(patches, mean)
+    reference = exact_solution(patches, mean)
     # the mean of two independent estimates errs by about half their difference
-    own_error = 0.5 * luminance_error(_exact_solve(patches, a).radiosity,
-                                      _exact_solve(patches, b))[0]
+    own_error = 0.5 * luminance_error(exact_solution(patches, a).radiosity,
+                                      exact_solution(patches, b))[0]
     about = (f"raycast, {samples} ray pairs per patch pair, the mean of seeds 101 and 102 "
              f"({time.perf_counter() - start:.0f} s)")
     say(f"reference: {about}; its own RMS error about {own_error:.1e}", flush=True)
@@ -202,9 +204,9 @@ def _form_factor_sweep(patches, reference, settings, say):
             start = time.perf_counter()
             F = form_factors(patches, name, **knobs)
             seconds = time.perf_counter() - start
-            note = "" if get_method(name).handles_occlusion else "ignores occlusion"
+            note = "" if default.handles_occlusion else "ignores occlusion"
             try:
-                errors = luminance_error(_exact_solve(patches, F).radiosity, reference)
+                errors = luminance_error(exact_solution(patches, F).radiosity, reference)
             except ProsimError as exc:   # ignoring occlusion, rows may sum past 1 / rho
                 errors = (float("nan"),) * 3
                 note = f"no solution: {exc}"

@@ -38,6 +38,19 @@ def reset_peak() -> int | None:
     return resident()
 
 
+def measured(work):
+    """``work()``, timed: (its result, seconds, bytes it added to this process's memory
+    peak, or None where there are no such figures)."""
+    import time
+
+    before = reset_peak()
+    start = time.perf_counter()
+    result = work()
+    seconds = time.perf_counter() - start
+    top = peak()
+    return result, seconds, None if top is None or before is None else top - before
+
+
 def available() -> int:
     """Bytes the machine can hand out now without swapping (psutil's ``available``)."""
     import psutil

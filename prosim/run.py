@@ -13,11 +13,10 @@ the light changes, and the pictures show the elements. The folder gets:
 """
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 from .errors import ProsimError
-from .memory import peak, reset_peak
+from .memory import measured
 
 OUTPUTS = ("solution.npz", "gouraud.png", "flat_wireframe.png", "convergence.png", "report.md")
 
@@ -68,12 +67,8 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
     def stage(name, work):
         if progress:
             print(f"{name} ...", flush=True)
-        before = reset_peak()
-        start = time.perf_counter()
-        result = work()
-        top = peak()
-        stages[name] = (time.perf_counter() - start,
-                        None if top is None or before is None else top - before)
+        result, seconds, rise = measured(work)
+        stages[name] = (seconds, rise)
         return result
 
     scene = stage("load", lambda: load_scene(scene_name, **dict(params or {})))

@@ -14,7 +14,6 @@ And where a stored matrix stops fitting in this machine's memory.
 from __future__ import annotations
 
 import os
-import time
 
 import numpy as np
 
@@ -41,15 +40,11 @@ def cube_case(side: int):
 
 
 def _timed(work):
-    """(result, seconds, bytes the work added to the process's peak resident memory)."""
-    from ..memory import peak, reset_peak
+    """(result, seconds, memory peak rise in bytes; nan where there is no such figure)."""
+    from ..memory import measured
 
-    before = reset_peak()
-    start = time.perf_counter()
-    result = work()
-    seconds = time.perf_counter() - start
-    top = peak()
-    return result, seconds, (float("nan") if top is None or before is None else top - before)
+    result, seconds, rise = measured(work)
+    return result, seconds, float("nan") if rise is None else rise
 
 
 def _one_size(side: int) -> dict:

@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from ..memory import peak, reset_peak
+from ..memory import measured, peak, reset_peak
 
 CASES = {"room": (1.0, 0.14), "cornell_box": (0.04, 0.017)}
 QUICK_CASES = {"room": (1.0,), "cornell_box": (0.04,)}
@@ -119,11 +119,9 @@ def _one_solver(case, name, knobs):
             array.delete()    # now: jax would free its copy of F later, inside the solve
         del problem, solver, state
     gc.collect()
-    before = reset_peak()
-    start = time.perf_counter()
-    solution = solve(patches, F, name, tol=TOL, max_steps=10_000_000, **knobs)
-    seconds = time.perf_counter() - start
-    return dataclasses.replace(solution, patches=None), seconds, peak() - before
+    solution, seconds, extra = measured(
+        lambda: solve(patches, F, name, tol=TOL, max_steps=10_000_000, **knobs))
+    return dataclasses.replace(solution, patches=None), seconds, extra
 
 
 def _notes(name, solution, error, reciprocal):

@@ -45,7 +45,7 @@ def tune(patches, reference, method: str = "nusselt", ranges: dict = NUSSELT,
     Raises DesignError when no measured setting met the bound."""
     import nlopt
 
-    from ..compare import _exact_solve, luminance_error
+    from ..compare import exact_solution, luminance_error
     from ..formfactors import form_factors, get_method
 
     names = list(ranges)
@@ -64,7 +64,7 @@ def tune(patches, reference, method: str = "nusselt", ranges: dict = NUSSELT,
             begin = time.perf_counter()
             F = form_factors(patches, method, **knobs)
             seconds = time.perf_counter() - begin
-            error = luminance_error(_exact_solve(patches, F).radiosity, reference)[0]
+            error = luminance_error(exact_solution(patches, F).radiosity, reference)[0]
             memo[key] = (seconds, error)
             measured.append((knobs, seconds, error))
             if progress:

@@ -73,7 +73,7 @@ class LightingModel:
     """
 
     def __init__(self, patches, form_factors, variables):
-        from .differentiable import float64, radiosity_function
+        from .differentiable import radiosity_function
 
         if not variables:
             raise DesignError("give at least one design variable (a luminaire or a surface)")
@@ -100,7 +100,6 @@ class LightingModel:
         self.patches, self.form_factors, self.variables = patches, form_factors, list(variables)
         # (n,) 0/1 per variable: a patch's scale is 1 + sum of (x_k - 1) over its variables
         self._members = [np.isin(np.arange(patches.n), v.patches).astype(float) for v in variables]
-        self._float64 = float64
         self._solve = radiosity_function(form_factors.matrix, form_factors.back)
 
     @property
@@ -157,7 +156,6 @@ def uniformity(values, areas, where):
     """min / mean of ``values`` (n,) over the patches ``where``, as a smooth lower bound
     (softmin, by log-sum-exp, SOFTNESS of the mean): differentiable, and never above the
     true ratio, so a constraint on it is met by the true one too."""
-    import jax.numpy as jnp
     from jax.scipy.special import logsumexp
 
     ratio = values[where] / mean_over(values, areas, where)
@@ -202,6 +200,8 @@ def optimise(model: LightingModel, objective, constraints: dict, algorithm: str 
     import jax
     import nlopt
 
+    from .differentiable import float64
+
     codes = {"MMA": nlopt.LD_MMA, "CCSAQ": nlopt.LD_CCSAQ, "SLSQP": nlopt.LD_SLSQP,
              "COBYLA": nlopt.LN_COBYLA}
     if algorithm not in codes:
@@ -213,7 +213,7 @@ def optimise(model: LightingModel, objective, constraints: dict, algorithm: str 
     opt.set_upper_bounds(upper)
     count = {"evaluations": 0, "x": model.start.copy()}
 
-    with model._float64():
+    with float64():
         value_and_grad = jax.jit(jax.value_and_grad(lambda x: objective(model, x)))
         checks = {name: jax.jit(jax.value_and_grad(lambda x, g=g: g(model, x)))
                   for name, g in constraints.items()}

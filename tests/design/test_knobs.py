@@ -2,7 +2,7 @@
 import pytest
 
 import prosim
-from prosim.compare import _exact_solve, luminance_error
+from prosim.compare import exact_solution, luminance_error
 from prosim.design.knobs import tune
 from prosim.design.lighting import DesignError
 
@@ -10,7 +10,7 @@ from prosim.design.lighting import DesignError
 @pytest.fixture(scope="module")
 def calibration():
     patches = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.5)
-    return patches, _exact_solve(patches, prosim.form_factors(patches, "raycast", samples=16,
+    return patches, exact_solution(patches, prosim.form_factors(patches, "raycast", samples=16,
                                                               seed=101))
 
 
@@ -21,7 +21,7 @@ def test_the_tuned_knobs_meet_the_bound_and_are_the_fastest_that_did(calibration
     assert int(tuned.knobs["points"] ** 0.5) ** 2 == tuned.knobs["points"]   # a square rule
     # measured again, independently: the same error (the methods are seeded), within bound
     again = prosim.form_factors(patches, "nusselt", **tuned.knobs)
-    assert luminance_error(_exact_solve(patches, again).radiosity, reference)[0] == \
+    assert luminance_error(exact_solution(patches, again).radiosity, reference)[0] == \
         pytest.approx(tuned.error, rel=1e-12)
     assert all(seconds >= tuned.seconds for _, seconds, error in tuned.measured if error <= 0.06)
     # the cheapest settings tried fall short: the bound is what costs the time
