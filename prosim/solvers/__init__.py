@@ -107,4 +107,5 @@ def choose(problem: Problem, free_bytes: int | None = None) -> tuple[str, dict, 
         "stored rows, no copy"
 
 
-__all__ = ["solve", "choose", "get_solver", "SOLVERS", "Solver", "SolverError", "Problem", "Solution"]
+__all__ = ["solve", "choose", "get_solver", "make_problem", "SOLVERS", "Solver", "SolverError",
+           "Problem", "Solution"]

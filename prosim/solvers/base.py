@@ -144,6 +144,11 @@ class Solver:
     def radiosity(self, state: dict) -> np.ndarray:
         return state["radiosity"]
 
+    def shown(self, state: dict) -> np.ndarray:
+        """What a picture of this state shows (kept as ``Solution.states``): the radiosity,
+        unless the solver adds a display term (progressive refinement's ambient)."""
+        return self.radiosity(state)
+
     def unshot(self, problem: Problem, state: dict) -> float:
         """Power not yet distributed: sum_i A_i |r_i| over bands (shooters keep it exactly)."""
         return float((problem.areas[:, None] * np.abs(state["residual"])).sum())
@@ -195,7 +200,7 @@ def run(solver: Solver, problem: Problem, tol: float, max_steps: int, progress: 
         history["unshot"].append(solver.unshot(problem, state))
         history["seconds"].append(time.perf_counter() - start)
         if keep_states:
-            states.append(solver.radiosity(state).copy())
+            states.append(solver.shown(state).copy())
 
     record()
     steps = 0

@@ -2,8 +2,10 @@
 
 With reciprocity (A_i F_ij = A_j F_ji) and no transmission, multiplying (I - rho F) B = E by
 diag(A / rho) gives (diag(A / rho) - A F) B = (A / rho) E, whose matrix is symmetric and,
-as rho < 1, strictly diagonally dominant: positive definite. CG converges in about
-sqrt(condition) steps. Patches with rho = 0 are solved outright (B = E) and removed first.
+as rho < 1, strictly diagonally dominant: positive definite. CG, preconditioned by that
+matrix's diagonal A / rho, converges as on I - rho F itself, whose condition number is at
+most (1 + rho_max) / (1 - rho_max): in about sqrt of it steps per digit, whatever the
+patches' areas. Patches with rho = 0 are solved outright (B = E) and removed first.
 
 Where the factors are not reciprocal (a hemicube's, or any with transmission) the system is
 not symmetric: ``cg`` says so and BiCGSTAB (``nonsymmetric="bicgstab"``) is used instead,

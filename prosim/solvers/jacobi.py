@@ -2,7 +2,8 @@
 
 Converges for every physical system: the spectral radius of K is at most max(rho + tau) < 1
 (rows of F sum to at most 1), and each step shrinks the error by about that factor.
-Knobs: none. The step is a jax-compiled matrix product, all bands at once.
+Knobs: none. The step is one jax-compiled matrix product, all bands at once: B' = B + r,
+r' = K r (the new residual, since E + K B' - B' = K r).
 """
 from __future__ import annotations
 
@@ -20,3 +21,4 @@ class Jacobi(SweepSolver, Solver):
 
     kernel: ClassVar[str] = "jacobi"
     rate: ClassVar[float] = 1.0
+    carries_residual: ClassVar[bool] = True

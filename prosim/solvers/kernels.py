@@ -35,11 +35,10 @@ def _compiled(name: str, transmits: bool):
     def residual(d, b):
         return d["e"] + apply(d, b) - b
 
-    def jacobi(d, b):
-        # one product per step: the residual returned is that of the previous iterate
-        # (new - b), an upper bound on the new one's (which is about rho times smaller)
-        new = d["e"] + apply(d, b)
-        return new, new - b
+    def jacobi(d, b, r):
+        # B' = E + K B = B + r, and its residual E + K B' - B' = K r: one product per step,
+        # and the residual returned is the new iterate's own
+        return b + r, apply(d, r)
 
     def gauss_seidel(d, b):
         # one sweep, in place, patch by patch: B_i <- E_i + sum_j K_ij B_j (K_ii = 0)
@@ -94,22 +93,32 @@ def _compiled(name: str, transmits: bool):
         rhs = jnp.where(live, inverse * d["e"] + exchange(jnp.where(live, 0.0, d["e"])), 0.0)
         return live, operator, rhs
 
+    def preconditioned(d, live, r):
+        """z = M^-1 r, M = diag(A / rho), the operator's diagonal (F_ii = 0). Preconditioned,
+        CG sees the spectrum of I - rho F itself, within [1 - rho_max, 1 + rho_max], however
+        unequal the patches' areas (unpreconditioned, 224 against 3.8 in condition number on
+        cube_in_cube, whose areas differ 133-fold)."""
+        return jnp.where(live, r * jnp.where(live, d["rho"], 0.0) / d["areas"][:, None], 0.0)
+
     def cg_start(d, symmetrise):
         live, operator, rhs = cg_system(d, symmetrise)
         x = jnp.where(live, d["e"], 0.0)
         r = rhs - operator(x)
-        return {"x": x, "r": r, "p": r, "rr": (r * r).sum(axis=0)}
+        z = preconditioned(d, live, r)
+        return {"x": x, "r": r, "p": z, "rz": (r * z).sum(axis=0)}
 
     def cg(d, s, symmetrise):
+        # preconditioned conjugate gradients (Saad 2003, algorithm 9.1), every band at once
         live, operator, _ = cg_system(d, symmetrise)
         q = operator(s["p"])
         pq = (s["p"] * q).sum(axis=0)
-        alpha = jnp.where(pq > 0, s["rr"] / jnp.where(pq > 0, pq, 1.0), 0.0)
+        alpha = jnp.where(pq > 0, s["rz"] / jnp.where(pq > 0, pq, 1.0), 0.0)
         x = s["x"] + alpha * s["p"]
         r = s["r"] - alpha * q
-        rr = (r * r).sum(axis=0)
-        beta = jnp.where(s["rr"] > 0, rr / jnp.where(s["rr"] > 0, s["rr"], 1.0), 0.0)
-        s = {"x": x, "r": r, "p": r + beta * s["p"], "rr": rr}
+        z = preconditioned(d, live, r)
+        rz = (r * z).sum(axis=0)
+        beta = jnp.where(s["rz"] > 0, rz / jnp.where(s["rz"] > 0, s["rz"], 1.0), 0.0)
+        s = {"x": x, "r": r, "p": z + beta * s["p"], "rz": rz}
         b = jnp.where(live, x, d["e"])
         return s, b, residual(d, b)
 
@@ -191,13 +200,16 @@ class SweepSolver:
 
     rate = 1.0
     kernel = ""
+    carries_residual = False        # whether the kernel takes the residual as well
 
     def init(self, problem):
         b = problem.emission.copy()
         return {"radiosity": b, "residual": residual(problem, b), "device": device_arrays(problem)}
 
     def step(self, problem, state):
-        b, r = call(self.kernel, state["device"], state["radiosity"])
+        given = (state["radiosity"], state["residual"]) if self.carries_residual else \
+            (state["radiosity"],)
+        b, r = call(self.kernel, state["device"], *given)
         return {**state, "radiosity": np.asarray(b), "residual": np.asarray(r)}
 
     def steps_needed(self, problem, tol):

@@ -6,8 +6,8 @@ every patch j receives rho_j F_ji dB_i = rho_j (A_i / A_j) F_ij dB_i (reciprocit
 tau_j T_ji dB_i through transmitting patches. No matrix is stored: memory stays O(n) with a
 method that gives rows (a 20 000-patch scene is fine). With a stored matrix the shots of a
 step run in one compiled jax loop; rows on demand are shot in numpy as they come.
-Intermediate images add the ambient term (Cohen 1988): the unshot power spread uniformly,
-reflected by the average reflectance.
+Intermediate images (``Solution.states``) add the ambient term (Cohen 1988): the unshot
+power spread uniformly, reflected by the average reflectance.
 
 Parameters
 ----------
@@ -17,7 +17,8 @@ cached_rows : int, default 256
     Form-factor rows kept for patches that shoot again (memory: cached_rows x n floats);
     0 recomputes every row.
 ambient : bool, default True
-    Whether ``display`` radiosities (``state["display"]``) include the ambient term.
+    Whether the radiosities shown (``state["display"]``, kept as ``Solution.states``)
+    include the ambient term; the solution's ``radiosity`` never does.
 device : bool, default True
     With a stored matrix, shoot in a compiled jax loop on a device copy of it; False reads
     the rows from the stored matrix in numpy, with no copy (when memory is short).
@@ -117,6 +118,9 @@ class ProgressiveRefinement(Solver):
         new = {**state, "radiosity": b, "residual": unshot, "irradiance": irradiance,
                "shots": state["shots"] + self.shots_per_step}
         return self._with_display(problem, new)
+
+    def shown(self, state):
+        return state["display"]
 
     def _with_display(self, problem, state):
         if not self.ambient:

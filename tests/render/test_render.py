@@ -143,13 +143,21 @@ def test_animations_orbit_the_view_and_show_light_spreading(cornell, tmp_path):
     assert np.abs(frames[0].astype(int) - frames[-1]).mean() > 5      # the camera moved
     patches = cornell.patches
     F = prosim.form_factors(patches, "hemicube", resolution=32)
-    shooting = prosim.solve(patches, F, "progressive", tol=1e-3, max_steps=10_000,
-                            shots_per_step=10, keep_states=True)
-    frames = iio.imread(convergence(shooting, tmp_path / "light.gif", frames=8, size=(96, 64)),
+    raw = prosim.solve(patches, F, "progressive", tol=1e-3, max_steps=10_000,
+                       shots_per_step=10, keep_states=True, ambient=False)
+    frames = iio.imread(convergence(raw, tmp_path / "light.gif", frames=8, size=(96, 64)),
                         index=None)
     brightness = frames.reshape(len(frames), -1).mean(axis=1)
     assert len(frames) == 8 and brightness[0] < 0.5 * brightness[-1]
     assert np.all(np.diff(brightness) > -1.0)         # light only accumulates
+    # with the ambient term (the default) even the first picture is about as bright as the last
+    shooting = prosim.solve(patches, F, "progressive", tol=1e-3, max_steps=10_000,
+                            shots_per_step=10, keep_states=True)
+    assert np.allclose(shooting.radiosity, raw.radiosity)       # only the pictures differ
+    frames = iio.imread(convergence(shooting, tmp_path / "light.gif", frames=8, size=(96, 64)),
+                        index=None)
+    brightness = frames.reshape(len(frames), -1).mean(axis=1)
+    assert abs(brightness[0] - brightness[-1]) < 0.1 * brightness[-1]
     movie = convergence(shooting, tmp_path / "light.mp4", frames=4, size=(96, 64))
     assert movie.stat().st_size > 0
     with pytest.raises(ValueError, match="keep_states"):
