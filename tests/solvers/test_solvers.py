@@ -356,3 +356,56 @@ def test_furnace_at_rho_0_9999_a_correct_value_or_a_clear_estimate(name):
     else:
         with pytest.raises(SolverError, match=r"would need about .* steps"):
             solve(patches, F, name, tol=1e-9, max_steps=1000)
+
+
+def test_jacobi_records_the_residual_of_the_radiosity_it_returns():
+    patches = coloured_cube()
+    F = prosim.form_factors(patches, "analytic")
+    run = solve(patches, F, "jacobi", tol=1e-8, keep_states=True)
+    K = patches.reflectance[:, None, :] * F.matrix[:, :, None]          # (n, n, 3)
+    scale = patches.emission.sum(axis=0).max()
+    for state, recorded in zip(run.states, run.history["residual"]):
+        true = patches.emission + np.einsum("ijb,jb->ib", K, state) - state
+        assert recorded == pytest.approx((np.abs(true).sum(axis=0) / scale).max(), rel=1e-6,
+                                         abs=1e-15)
+
+
+def _cg_steps(S, rhs, M, residual_of, tol):
+    """Steps of (preconditioned) CG on S x = rhs, preconditioner diag(M), until
+    residual_of(x) <= tol (numpy, the textbook algorithm: a second implementation)."""
+    x = np.zeros_like(rhs)
+    r = rhs - S @ x
+    z = r / M
+    p, rz = z, r @ z
+    for step in range(1, 1000):
+        q = S @ p
+        alpha = rz / (p @ q)
+        x, r = x + alpha * p, r - alpha * q
+        if residual_of(x) <= tol:
+            return step
+        z = r / M
+        p, rz = z + (r @ z) / rz * p, r @ z
+    raise AssertionError("CG did not converge")
+
+
+def test_cg_is_preconditioned_by_the_diagonal_so_unequal_areas_cost_nothing():
+    # the unit box with four faces cut 16 x 16 and two 2 x 2: areas 64-fold apart. Plain CG
+    # on S = diag(A / rho) - A F feels that (condition 525); divided by S's diagonal it sees
+    # the spectrum of I - rho F (condition 7.9)
+    from prosim.testing import box_faces
+
+    fine, coarse = box_faces(np.zeros(3), np.ones(3), 16, True), \
+        box_faces(np.zeros(3), np.ones(3), 2, True)
+    wall, lamp = Material("wall", reflectance=0.9), Material("lamp", reflectance=0.5, emission=1.0)
+    polygons = fine[:4 * 256] + coarse[4 * 4:]          # faces -x, +x, -y, +y; then -z, +z
+    lit = Patches.from_polygons(polygons, [wall] * (len(polygons) - 4) + [lamp] * 4)
+    F = prosim.form_factors(lit, "analytic")            # a convex box: exact and reciprocal
+    run = solve(lit, F, "cg", tol=1e-9, nonsymmetric="error")
+    assert np.allclose(run.radiosity, solve(lit, F, "direct").radiosity, rtol=1e-7)
+
+    A, rho, E = lit.areas, lit.reflectance[:, 0], lit.emission[:, 0]     # bands are alike
+    S = np.diag(A / rho) - A[:, None] * F.matrix
+    relative = lambda b: np.abs(E + rho * (F.matrix @ b) - b).sum() / E.sum()
+    preconditioned = _cg_steps(S, A / rho * E, A / rho, relative, 1e-9)
+    plain = _cg_steps(S, A / rho * E, np.ones(lit.n), relative, 1e-9)
+    assert abs(run.steps - preconditioned) <= 1 and plain >= 1.5 * run.steps
