@@ -140,7 +140,10 @@ def _check_in_air(sheet: Sheet, v, t, air_vertices, air_triangles, scene: str) -
     centres = winding_numbers(v[t].mean(axis=1), air_vertices, air_triangles[:, ::-1])
     corners = winding_numbers(v, air_vertices, air_triangles[:, ::-1])
     bad = np.flatnonzero(centres < 0.75)
-    if len(bad) or corners.min() < 0.25:
+    # a corner may lie on the room's boundary: on a wall (winding 1/2), along the edge of a
+    # box room (1/4, up to rounding, which once refused a sheet across a room) or at its
+    # corner (1/8); below that it is outside
+    if len(bad) or corners.min() < 0.125 - 1e-6:
         where = v[t[bad[0]]].mean(axis=0) if len(bad) else v[np.argmin(corners)]
         raise SceneError(f"scene {scene!r}: sheet {sheet.name!r} is not in the air: near "
                          f"{np.round(where, 6).tolist()} it lies inside a body, outside the room "

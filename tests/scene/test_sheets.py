@@ -73,3 +73,11 @@ def test_a_solid_is_not_a_sheet():
         Sheet(bd.Box(1, 1, 1), GLASS, "box")
     with pytest.raises(SceneError, match="not a build123d face"):
         Sheet("glass", GLASS, "pane")
+
+
+def test_a_sheet_across_the_whole_room_is_in_the_air():
+    # its corners lie on the room's edges, where the winding number is 1/4 up to rounding
+    pane = bd.Face(bd.Wire.make_polygon([(0.2, -1, 0), (0.2, 1, 0), (0.2, 1, 2), (0.2, -1, 2)],
+                                        close=True))
+    scene = _room(Sheet(pane, GLASS, "partition"))
+    assert scene.triangle_sheet.sum() == 2
