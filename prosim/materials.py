@@ -47,7 +47,8 @@ class Material:
         Emitted radiosity E per band (power per unit area), >= 0.
     transmittance : (3,) float
         Diffuse transmittance tau per band, >= 0, with rho + tau < 1 per band so that
-        every surface absorbs something (the radiosity system stays non-singular).
+        every surface absorbs something (the radiosity system stays strictly diagonally
+        dominant).
     """
 
     name: str
@@ -65,8 +66,9 @@ class Material:
             if r + t >= 1.0:
                 raise MaterialError(
                     f"material {self.name!r}: reflectance + transmittance in {band} is "
-                    f"{r} + {t} = {r + t}; it must be < 1 (a surface that absorbs nothing makes "
-                    "the radiosity system singular): lower one of them"
+                    f"{r} + {t} = {r + t}; it must be < 1 (every surface absorbs something: that "
+                    "keeps the radiosity system strictly diagonally dominant, so that it has "
+                    "one solution and the iterations converge): lower one of them"
                 )
         object.__setattr__(self, "reflectance", rho)
         object.__setattr__(self, "emission", emission)

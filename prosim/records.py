@@ -271,6 +271,26 @@ class Patches:
         corners = np.where(corners >= 0, inverse[np.maximum(corners, 0)], -1)
         return cls.from_corners(vertices, corners, material_index, unique, name=name)
 
+    def with_materials(self, replacements: Mapping[str, Material]) -> "Patches":
+        """The same patches with some materials replaced, by name: a new colour needs no new
+        mesh and no new form factors (they depend on the geometry only).
+
+        ``replacements``: material name -> Material, e.g. ``{"accent": Material("accent",
+        reflectance=0.7)}``."""
+        from .errors import MaterialError
+
+        names = [m.name for m in self.materials]
+        unknown = [name for name in replacements if name not in names]
+        if unknown:
+            raise MaterialError(f"patches {self.name!r} have no material {unknown[0]!r}; "
+                                f"theirs are {', '.join(map(repr, names))}")
+        for name, material in replacements.items():
+            if not isinstance(material, Material):
+                raise MaterialError(f"the replacement for {name!r} is {material!r}; give a "
+                                    "prosim.Material")
+        materials = tuple(replacements.get(m.name, m) for m in self.materials)
+        return dataclasses.replace(self, materials=materials)
+
     # ---- derived quantities ----------------------------------------------------------
     @property
     def n(self) -> int:
@@ -572,7 +592,8 @@ class Solution:
         ``residual`` (max over bands of sum |E + K B - B| / sum E, or of the unshot
         radiosity for shooting solvers), ``unshot`` (sum A |r|, power not yet distributed), ``seconds``.
     states : tuple of (n, 3) float
-        Intermediate radiosities, when asked for (lessons animate them).
+        What a picture after each step shows, when asked for (lessons animate them): the
+        radiosity so far, plus the ambient term for progressive refinement (``ambient=True``).
     patches : Patches or None
         The patches the radiosities belong to.
     irradiance : (n, 3) float or None

@@ -25,3 +25,23 @@ def test_bad_materials_name_the_problem(kwargs, words):
     with pytest.raises(MaterialError) as info:
         Material("paint", **kwargs)
     assert "'paint'" in str(info.value) and words in str(info.value)
+
+
+def test_patches_take_new_materials_by_name_and_refuse_unknown_ones():
+    import numpy as np
+    import pytest
+
+    import prosim
+    from prosim.errors import MaterialError
+    from prosim.testing import unit_cube
+
+    cube = unit_cube(2)
+    red = prosim.Material("grey", reflectance=(0.8, 0.1, 0.1))
+    repainted = cube.with_materials({"grey": red})
+    assert np.allclose(repainted.reflectance, [0.8, 0.1, 0.1])
+    assert np.allclose(cube.reflectance, 0.5)                  # the original is kept
+    assert repainted.corners is cube.corners                   # no new mesh
+    with pytest.raises(MaterialError, match="no material 'gray'.*'grey'"):
+        cube.with_materials({"gray": red})
+    with pytest.raises(MaterialError, match="give a prosim.Material"):
+        cube.with_materials({"grey": 0.7})
