@@ -45,16 +45,41 @@ def box_faces(lo, hi, n: int, inward: bool) -> list[np.ndarray]:
 
 def check(what: str, value, expected, rtol: float = 1e-6, atol: float = 0.0) -> None:
     """A lesson's check cell: ``value`` equals ``expected`` (numbers or arrays) within
-    ``rtol`` / ``atol``, or an AssertionError that says what was expected and what came."""
+    ``rtol`` / ``atol``, or an AssertionError that says how far off the answer is and in
+    which direction, but not the expected value (that would give the exercise away)."""
     value, expected = np.asarray(value, float), np.asarray(expected, float)
     if value.shape != expected.shape:
-        raise AssertionError(f"{what}: expected shape {expected.shape}, got {value.shape}")
-    if not np.allclose(value, expected, rtol=rtol, atol=atol):
-        worst = np.abs(value - expected).max()
-        shown = lambda v: np.array2string(v, precision=6, threshold=8)
-        raise AssertionError(f"{what}: expected {shown(expected)} within rtol={rtol:g}, "
-                             f"atol={atol:g}; got {shown(value)} (off by up to {worst:.3g})")
+        raise AssertionError(f"{what}: expected an array of shape {expected.shape}, got "
+                             f"{value.shape}")
+    if not np.all(np.isfinite(value)):
+        raise AssertionError(f"{what}: the answer holds NaN or infinity")
+    wrong = ~np.isclose(value, expected, rtol=rtol, atol=atol)
+    if wrong.any():
+        gap = (value - expected)[wrong]
+        k = int(np.argmax(np.abs(gap)))
+        relative = abs(gap[k]) / max(abs(expected[wrong][k]), atol, 1e-300)
+        where = "" if value.ndim == 0 else \
+            f" at {wrong.sum()} of {value.size} entries (worst at index " \
+            f"{tuple(int(i) for i in np.argwhere(wrong)[k])})"
+        raise AssertionError(f"{what}: not yet{where}: the answer is too "
+                             f"{'high' if gap[k] > 0 else 'low'}, by {_roughly(relative)} "
+                             f"(allowed: rtol={rtol:g}, atol={atol:g})")
     print(f"✓ {what}")
+
+
+def _roughly(relative: float) -> str:
+    """A relative gap to within a power of ten: enough to tell a slip from a wrong method,
+    too little to read the answer back."""
+    if relative >= 10:
+        return f"a factor of {10 ** np.floor(np.log10(relative)):g} or more"
+    if relative >= 1:
+        return "100 % or more"
+    if relative <= 0:
+        return "a hair"
+    k = int(np.floor(np.log10(relative)))
+    if k >= -2:
+        return f"between {10.0 ** (k + 2):g} % and {10.0 ** (k + 3):g} %"
+    return f"between 1e{k} and 1e{k + 1} relative"
 
 
 def check_that(what: str, condition: bool, hint: str) -> None:
