@@ -27,6 +27,30 @@ def test_a_student_copy_has_no_solutions_and_fails_its_first_check(tmp_path):
         execute(path)
 
 
+@pytest.mark.parametrize("lesson", lessons(), ids=lambda p: p.stem)
+def test_every_student_copy_runs_up_to_its_first_check_and_fails_there(lesson, tmp_path):
+    """Everything before the first exercise runs without its solution, and the first check
+    cell (not an earlier one) is where the missing answer shows."""
+    import jupytext
+    from nbclient import NotebookClient
+    from nbclient.exceptions import CellExecutionError
+
+    path = tmp_path / lesson.name
+    path.write_text(student_copy(lesson.read_text()))
+    notebook = jupytext.read(path, fmt="md:myst")
+    with pytest.raises(CellExecutionError, match="NameError|AssertionError"):
+        NotebookClient(notebook, timeout=600, kernel_name="python3",
+                       resources={"metadata": {"path": str(lesson.parent)}}).execute()
+    code = [cell for cell in notebook.cells if cell.cell_type == "code"]
+    failed = next(cell for cell in code
+                  if any(out.get("output_type") == "error" for out in cell.get("outputs", [])))
+    asked = next(k for k, cell in enumerate(code) if "Your answer here" in cell.source)
+    checked = next(k for k, cell in enumerate(code)
+                   if k >= asked and ("check(" in cell.source or "check_that(" in cell.source))
+    assert asked <= code.index(failed) <= checked, \
+        f"the first failure is not the first exercise or its check:\n{failed.source}"
+
+
 def test_student_copies_are_written_once_and_unmatched_markers_refused(tmp_path):
     written = write_student_copies(tmp_path)
     assert [p.name for p in written] == [p.name for p in lessons()]

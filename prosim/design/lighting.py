@@ -195,7 +195,7 @@ def optimise(model: LightingModel, objective, constraints: dict, algorithm: str 
     least flux (its xtol test, from an infeasible start, with a linear objective).
 
     Returns the :class:`Outcome`; a result that does not meet the constraints is a
-    DesignError naming the worst one, never a silent best effort.
+    DesignError naming every one that falls short, never a silent best effort.
     """
     import jax
     import nlopt
