@@ -28,6 +28,11 @@ SHADINGS = ("gouraud", "flat")
 
 
 def _pyvista():
+    import warnings
+
+    # pyvista loads pooch, whose tqdm.auto warns in a notebook without ipywidgets (every
+    # lesson that draws showed it); PROSIM draws no progress bars there
+    warnings.filterwarnings("ignore", message="IProgress not found")
     try:
         import pyvista as pv
     except ImportError as exc:  # soft edge: rendering is an extra
