@@ -10,7 +10,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .errors import MeshError, SceneError
+from .errors import MaterialError, MeshError, SceneError
 from .materials import Material
 
 
@@ -277,8 +277,6 @@ class Patches:
 
         ``replacements``: material name -> Material, e.g. ``{"accent": Material("accent",
         reflectance=0.7)}``."""
-        from .errors import MaterialError
-
         names = [m.name for m in self.materials]
         unknown = [name for name in replacements if name not in names]
         if unknown:
