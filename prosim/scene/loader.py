@@ -126,4 +126,9 @@ def _where(exc: Exception, path: Path) -> str:
         if Path(frame.filename).resolve() == path.resolve():
             line = f" (line {frame.lineno}: {frame.line})"
             break
-    return f"{type(exc).__name__}: {exc}{line}"
+    text = str(exc).strip()
+    if not text and type(exc).__module__.startswith("OCP"):
+        # OpenCascade's exceptions often carry no message at all
+        text = ("OpenCascade could not build the shape there, with no message; a dimension "
+                "of zero, or an outline that crosses itself, is the usual cause")
+    return f"{type(exc).__name__}: {text}{line}"

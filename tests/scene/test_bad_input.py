@@ -78,6 +78,15 @@ def test_script_that_raises_names_the_line(tmp_path):
         """)
     with pytest.raises(SceneError, match=r"raised ValueError: the lamp is missing \(line 3"):
         load_scene(path)
+    # OpenCascade's own exceptions often say nothing: the message says what usually causes them
+    flat = write(tmp_path, "flat.py", """\
+        from build123d import Box
+        def scene():
+            return Box(1, 1, 0)
+        """)
+    with pytest.raises(SceneError, match=r"Standard_DomainError: OpenCascade could not build "
+                                         r"the shape.*dimension of zero.*\(line 3"):
+        load_scene(flat)
 
 
 def test_script_returning_the_wrong_type(tmp_path):
