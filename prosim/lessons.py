@@ -56,15 +56,23 @@ def write_student_copies(out, folder: Path = FOLDER, force: bool = False) -> lis
     return written
 
 
-def execute(path, timeout: int = 600) -> float:
-    """Run every cell of a lesson (a MyST markdown file) in a fresh kernel; returns the
-    seconds. A failing cell raises nbclient's CellExecutionError with its traceback."""
+def read(path):
+    """A lesson as a notebook (jupytext, MyST); a lesson with no code cells is an error."""
     import jupytext
-    from nbclient import NotebookClient
 
     notebook = jupytext.read(path, fmt="md:myst")
     if not any(cell.cell_type == "code" for cell in notebook.cells):
         raise ProsimError(f"{path} has no code cells: is it MyST markdown, with ```{{code-cell}} python blocks?")
+    return notebook
+
+
+def execute(path, timeout: int = 600, notebook=None) -> float:
+    """Run every cell of a lesson (a MyST markdown file) in a fresh kernel; returns the
+    seconds. A failing cell raises nbclient's CellExecutionError with its traceback.
+    ``notebook``: the lesson as :func:`read` gives it, to look at its outputs afterwards."""
+    from nbclient import NotebookClient
+
+    notebook = read(path) if notebook is None else notebook
     start = time.perf_counter()
     NotebookClient(notebook, timeout=timeout, kernel_name="python3",
                    resources={"metadata": {"path": str(Path(path).parent)}}).execute()

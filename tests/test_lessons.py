@@ -5,7 +5,7 @@ import subprocess
 import pytest
 
 from prosim.errors import ProsimError
-from prosim.lessons import FOLDER, execute, lessons, student_copy, write_student_copies
+from prosim.lessons import FOLDER, execute, lessons, read, student_copy, write_student_copies
 
 
 @pytest.mark.parametrize("lesson", lessons(), ids=lambda p: p.stem)
@@ -31,16 +31,13 @@ def test_a_student_copy_has_no_solutions_and_fails_its_first_check(tmp_path):
 def test_every_student_copy_runs_up_to_its_first_check_and_fails_there(lesson, tmp_path):
     """Everything before the first exercise runs without its solution, and the first check
     cell (not an earlier one) is where the missing answer shows."""
-    import jupytext
-    from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError
 
     path = tmp_path / lesson.name
     path.write_text(student_copy(lesson.read_text()))
-    notebook = jupytext.read(path, fmt="md:myst")
+    notebook = read(path)
     with pytest.raises(CellExecutionError, match="NameError|AssertionError"):
-        NotebookClient(notebook, timeout=600, kernel_name="python3",
-                       resources={"metadata": {"path": str(lesson.parent)}}).execute()
+        execute(path, notebook=notebook)
     code = [cell for cell in notebook.cells if cell.cell_type == "code"]
     failed = next(cell for cell in code
                   if any(out.get("output_type") == "error" for out in cell.get("outputs", [])))

@@ -21,4 +21,3 @@ class Jacobi(SweepSolver, Solver):
 
     kernel: ClassVar[str] = "jacobi"
     rate: ClassVar[float] = 1.0
-    carries_residual: ClassVar[bool] = True

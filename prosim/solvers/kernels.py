@@ -40,7 +40,8 @@ def _compiled(name: str, transmits: bool):
         # and the residual returned is the new iterate's own
         return b + r, apply(d, r)
 
-    def gauss_seidel(d, b):
+    def gauss_seidel(d, b, r):
+        del r                  # a sweep makes its own residual; the argument keeps one calling form
         # one sweep, in place, patch by patch: B_i <- E_i + sum_j K_ij B_j (K_ii = 0)
         def body(i, b):
             gathered = d["rho"][i] * (d["f"][i] @ b)
@@ -200,16 +201,13 @@ class SweepSolver:
 
     rate = 1.0
     kernel = ""
-    carries_residual = False        # whether the kernel takes the residual as well
 
     def init(self, problem):
         b = problem.emission.copy()
         return {"radiosity": b, "residual": residual(problem, b), "device": device_arrays(problem)}
 
     def step(self, problem, state):
-        given = (state["radiosity"], state["residual"]) if self.carries_residual else \
-            (state["radiosity"],)
-        b, r = call(self.kernel, state["device"], *given)
+        b, r = call(self.kernel, state["device"], state["radiosity"], state["residual"])
         return {**state, "radiosity": np.asarray(b), "residual": np.asarray(r)}
 
     def steps_needed(self, problem, tol):
