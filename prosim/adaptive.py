@@ -14,8 +14,9 @@ system as large as their number. The element-to-patch factor F_ej is the element
 form factors to every element, summed over each patch's elements: it does not depend on how
 the receiving patch is cut, so rows computed at one subdivision stay valid at the next.
 
-:func:`refine` is the adaptive loop: split where the light changes, compute the new
-elements' rows only, solve again. :func:`mesh_error` measures a mesh against a finer one
+:func:`refine` is the adaptive loop: split where the light changes (the worst change
+between neighbours, :func:`contrast`, or each element's share of the squared error,
+:func:`local_error`), compute the new elements' rows only, solve again. :func:`mesh_error` measures a mesh against a finer one
 (``prosim bench adaptive``).
 """
 from __future__ import annotations
@@ -206,12 +207,27 @@ def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: fl
 @dataclass(frozen=True)
 class Refined:
     """What :func:`refine` gives: the final hierarchy and substructured solution, per round
-    the element count and how many elements were split, and the threshold it ran to."""
+    the element count and how many elements were split, and the criterion and threshold it
+    ran to."""
 
     hierarchy: Hierarchy
     result: Substructured
     rounds: tuple
     threshold: float
+    criterion: str = "max"
+
+
+def _corner_sharing(elements) -> tuple[np.ndarray, np.ndarray]:
+    """Each used corner's element and its (vertex, smoothing group) class: elements of one
+    class share that corner within one smoothing group (see
+    :func:`prosim.render.vertices.smoothing_groups`). Two (k,) int arrays."""
+    from .render.vertices import smoothing_groups
+
+    corners = elements.corners
+    used = corners >= 0
+    owner = np.broadcast_to(np.arange(elements.n)[:, None], corners.shape)[used]
+    keys = np.stack([corners[used], smoothing_groups(elements)[owner]], axis=1)
+    return owner, np.unique(keys, axis=0, return_inverse=True)[1].ravel()
 
 
 def contrast(elements, radiosity: np.ndarray, white: float) -> np.ndarray:
@@ -222,15 +238,9 @@ def contrast(elements, radiosity: np.ndarray, white: float) -> np.ndarray:
     across it. An element with no such neighbour gets inf: nothing tells how the light
     changes across it, so it is split once to find out."""
     from .render.tonemap import LUMINANCE
-    from .render.vertices import smoothing_groups
 
     luminance = radiosity @ LUMINANCE
-    corners = elements.corners
-    used = corners >= 0
-    owner = np.broadcast_to(np.arange(elements.n)[:, None], corners.shape)[used]
-    keys = np.stack([corners[used], smoothing_groups(elements)[owner]], axis=1)
-    _, group = np.unique(keys, axis=0, return_inverse=True)
-    group = group.ravel()
+    owner, group = _corner_sharing(elements)
     high = np.full(group.max() + 1, -np.inf)
     low = np.full(group.max() + 1, np.inf)
     np.maximum.at(high, group, luminance[owner])
@@ -242,13 +252,152 @@ def contrast(elements, radiosity: np.ndarray, white: float) -> np.ndarray:
     return np.where(alone, np.inf, spread / white)
 
 
-def refine(patches, method="hemicube", threshold: float = 0.1, max_depth: int = 3,
+def emitter_factors(hierarchy: Hierarchy, rows=None, inset: float = 1e-2) -> np.ndarray:
+    """(len(rows), 5, e) float32: form factors from sample points of elements (``rows``:
+    leaf positions, default all) to the e emitting patches: at each element's centre
+    (sample 0) and at its corners moved ``inset`` of the way towards it (samples 1-4; 0 for
+    a triangle's fourth).
+
+    Each is Lambert's exact point-to-polygon factor, if a shadow ray reaches the emitter's
+    centre. The light straight from the emitters is what changes fastest (a lamp's falloff,
+    a shadow's edge); these samples see it inside an element, where its neighbours'
+    radiosities cannot (:func:`direct_light`, :func:`local_error`). Light that reaches a
+    point only through a transmitting surface is not counted."""
+    from .formfactors.polygons import point_to_polygon
+    from .formfactors.visibility import Visibility
+
+    patches = hierarchy.patches
+    elements = hierarchy.elements()
+    rows = np.arange(elements.n) if rows is None else np.asarray(rows)
+    emitters = np.flatnonzero(patches.emission.max(axis=1) > 0)
+    out = np.zeros((len(rows) * 5, len(emitters)), np.float32)
+    if not len(rows) or not len(emitters):
+        return out.reshape(len(rows), 5, len(emitters))
+    centre = elements.centroids[rows][:, None]                              # (r, 1, 3)
+    corners = elements.polygons(rows)                                        # (r, 4, 3)
+    points = np.concatenate([centre, corners + inset * (centre - corners)], axis=1)
+    normals = np.repeat(elements.normals[rows][:, None], 5, axis=1)
+    points, normals = points.reshape(-1, 3), normals.reshape(-1, 3)
+    visibility = Visibility.of(patches)
+    polygons = patches.polygons(emitters)
+    aim = patches.centroids[emitters] + visibility.offset * patches.normals[emitters]
+    for block in np.array_split(np.arange(len(points)),
+                                max(1, len(points) * len(emitters) // 200_000)):
+        p = np.repeat(block, len(emitters))
+        e = np.tile(np.arange(len(emitters)), len(block))
+        # only an emitter that faces the point and has a corner in front of it sends light
+        ahead = np.einsum("pkx,px->pk", polygons[e] - points[p][:, None], normals[p])
+        facing = np.einsum("px,px->p", points[p] - patches.centroids[emitters][e],
+                           patches.normals[emitters][e]) > 0
+        keep = facing & (ahead.max(axis=1) > 0)
+        p, e = p[keep], e[keep]
+        factor = point_to_polygon(points[p], normals[p], polygons[e])
+        seen = factor > 0
+        p, e, factor = p[seen], e[seen], factor[seen]
+        clear = visibility.unblocked(points[p] + visibility.offset * normals[p], aim[e])
+        out[p[clear], e[clear]] = factor[clear]
+    out = out.reshape(len(rows), 5, len(emitters))
+    out[:, 1:][elements.corners[rows] < 0] = 0.0
+    return out
+
+
+def direct_light(hierarchy: Hierarchy, factors: np.ndarray,
+                 patch_radiosity: np.ndarray) -> np.ndarray:
+    """(m, 5) float: the luminance each element's samples reflect straight from the
+    emitting patches at their radiosity ``patch_radiosity`` ((n, 3), the patches' solution;
+    ``factors`` from :func:`emitter_factors`, on every leaf). With the emitters' radiosity,
+    not only their emission, a furnace (every wall emits) shows the uniform light it has."""
+    from .render.tonemap import LUMINANCE
+
+    patches = hierarchy.patches
+    emitters = np.flatnonzero(patches.emission.max(axis=1) > 0)
+    arriving = factors @ np.asarray(patch_radiosity)[emitters]             # (m, 5, 3)
+    reflectance = patches.reflectance[hierarchy.patch[hierarchy.leaves]]
+    return (arriving * reflectance[:, None, :]) @ LUMINANCE
+
+
+def local_error(elements, radiosity: np.ndarray, white: float,
+                direct: np.ndarray | None = None) -> np.ndarray:
+    """(m,) float: how much the shown luminance (clipped at ``white``) varies over each
+    element, as the mean square of its difference from the element's own value,
+    (1/A_e) integral over e of (L(x) - L_e)^2 dA, over white^2: what a flat element's
+    area adds to a picture's squared error.
+
+    The larger of two estimates:
+
+    * the element's gradient, by least squares from the luminance of the neighbours of its
+      smoothing group that share a corner (as :func:`contrast` finds them), spread over
+      the element: a linear field g.x varies over a polygon with mean square
+      sum_k (g.(p_k - c))^2 / 12 over its corners p_k (exact for triangles and
+      parallelograms);
+    * the direct light at its corners (``direct``, (m, 5) from :func:`direct_light`),
+      which sees a shadow edge or a lamp's falloff inside the element.
+
+    An element with no neighbour in its group gets inf, as in :func:`contrast`: nothing
+    tells how the light changes across it, so it is split once to find out."""
+    from scipy import sparse as sp
+
+    from .render.tonemap import LUMINANCE
+
+    luminance = np.minimum(radiosity @ LUMINANCE, white)
+    owner, group = _corner_sharing(elements)
+    incidence = sp.csr_matrix((np.ones(len(owner)), (owner, group)),
+                              shape=(elements.n, group.max() + 1))
+    pairs = sp.triu(incidence @ incidence.T, k=1).tocoo()
+    a = np.concatenate([pairs.row, pairs.col])
+    b = np.concatenate([pairs.col, pairs.row])
+    normal = elements.normals
+    offset = elements.centroids[b] - elements.centroids[a]
+    offset -= np.einsum("ij,ij->i", offset, normal[a])[:, None] * normal[a]
+    moments = np.zeros((elements.n, 3, 3))
+    np.add.at(moments, a, offset[:, :, None] * offset[:, None, :])
+    rhs = np.zeros((elements.n, 3))
+    np.add.at(rhs, a, offset * (luminance[b] - luminance[a])[:, None])
+    # no information along the normal (nor along a lone neighbour's line): a small ridge,
+    # in proportion to each element's spread of neighbours, keeps the systems regular
+    ridge = 1e-9 + 1e-6 * np.einsum("mii->m", moments)
+    system = moments + (ridge + 1.0)[:, None, None] * normal[:, :, None] * normal[:, None, :] + \
+        ridge[:, None, None] * np.eye(3)
+    gradient = np.linalg.solve(system, rhs[:, :, None])[:, :, 0]
+    corners = elements.polygons() - elements.centroids[:, None]             # (m, 4, 3)
+    used = elements.corners >= 0
+    linear = np.where(used, np.einsum("mkx,mx->mk", corners, gradient), 0.0)
+    estimate = (linear ** 2).sum(axis=1) / 12
+    if direct is not None:
+        own = radiosity @ LUMINANCE
+        shown = np.minimum(own[:, None] + direct[:, 1:] - direct[:, :1], white)
+        sampled = np.where(used, shown - np.minimum(own, white)[:, None], 0.0)
+        estimate = np.maximum(estimate, (sampled ** 2).sum(axis=1) / 12)
+    alone = np.bincount(a, minlength=elements.n) == 0
+    return np.where(alone, np.inf, estimate / white ** 2)
+
+
+CRITERIA = ("max", "rms")
+DEFAULT_THRESHOLDS = {"max": 0.1, "rms": 1e-3}
+
+
+def refine(patches, method="hemicube", threshold: float | None = None, max_depth: int = 3,
            budget: int | None = None, solver: str = "auto", progress: bool = False,
-           min_edge: float = 0.0, start: Hierarchy | None = None) -> Refined:
-    """The adaptive loop: solve, split the elements across which the light changes by more
-    than ``threshold`` (of near-white luminance, see :func:`contrast`), compute the new
-    elements' factors only, solve again; until nothing is split, ``max_depth`` levels, or
-    ``budget`` elements. Elements whose longest edge is ``min_edge`` or less stay whole.
+           min_edge: float = 0.0, start: Hierarchy | None = None,
+           criterion: str = "max") -> Refined:
+    """The adaptive loop: solve, split the elements where the light changes more than
+    ``threshold``, compute the new elements' factors only, solve again; until nothing is
+    split, ``max_depth`` levels, or ``budget`` elements (the largest changes first).
+    Elements whose longest edge is ``min_edge`` or less stay whole.
+
+    ``criterion`` says what "changes" means, and so which error the mesh keeps down (the
+    default ``threshold`` is :data:`DEFAULT_THRESHOLDS` of it):
+
+    * ``"max"``: the largest difference of luminance between neighbouring elements, over
+      the luminance shown near white (:func:`contrast`): no element differs from its
+      neighbours by more than ``threshold`` (e.g. 0.1) -- the worst error;
+    * ``"rms"``: the element's share of a flat picture's mean-square error over the
+      surfaces that do not emit, sqrt(A_e local_error_e / A) (:func:`local_error`, with
+      the direct light sampled at the corners of each new element, see
+      :func:`emitter_factors`): no element adds more than ``threshold`` squared (e.g.
+      1e-3) to the squared RMS error over white -- the error on the whole. It splits a big
+      element of gentle change before a small one of sharp change, as the RMS weighs them.
+      The samples' factors take 20 bytes per element and emitting patch.
 
     ``start``: the hierarchy of ``patches`` to begin from (default: each patch one element),
     such as ``Hierarchy.of(patches).until(0.5)``: a uniform floor of resolution, where the
@@ -256,9 +405,13 @@ def refine(patches, method="hemicube", threshold: float = 0.1, max_depth: int = 
     from .formfactors import get_method
     from .render.tonemap import KEY, auto_exposure
 
+    if criterion not in CRITERIA:
+        raise MeshError(f"refine: criterion is {criterion!r}; give one of {CRITERIA}")
+    if threshold is None:
+        threshold = DEFAULT_THRESHOLDS[criterion]
     if not threshold > 0:
         raise MeshError(f"refine: threshold is {threshold}; give a positive fraction of "
-                        "white, e.g. 0.1")
+                        f"white, e.g. {DEFAULT_THRESHOLDS[criterion]:g}")
     method = get_method(method)             # a name, or a method as it is
     tree = Hierarchy.of(patches) if start is None else start
     if tree.patches is not patches:
@@ -266,13 +419,21 @@ def refine(patches, method="hemicube", threshold: float = 0.1, max_depth: int = 
                         "(Hierarchy.of(patches)...)")
     factors = element_factors(tree, method)
     back = element_back_factors(tree, method) if _solid_transmitters(patches).any() else None
+    to_emitters = emitter_factors(tree) if criterion == "rms" else None
     rounds = []
     while True:
         result = substructure(tree, method, solver, factors=factors, back_factors=back)
         elements = result.elements.patches
         white = KEY / auto_exposure(elements, result.elements.radiosity)
         leaves = tree.leaves
-        change = contrast(elements, result.elements.radiosity, white)
+        if criterion == "max":
+            change = contrast(elements, result.elements.radiosity, white)
+        else:
+            dark = elements.emission.max(axis=1) == 0
+            area = elements.areas[dark].sum() if dark.any() else elements.areas.sum()
+            direct = direct_light(tree, to_emitters, result.patches.radiosity)
+            change = np.sqrt(elements.areas * local_error(
+                elements, result.elements.radiosity, white, direct) / area)
         candidates = np.flatnonzero((change > threshold) & (tree.level[leaves] < max_depth)
                                     & (tree.longest_edges()[leaves] > min_edge * (1 + 1e-9)))
         if budget is not None:      # the largest changes first; a split adds 3 elements
@@ -283,20 +444,23 @@ def refine(patches, method="hemicube", threshold: float = 0.1, max_depth: int = 
         if progress:
             print(f"refine: {len(leaves)} elements, {len(split)} to split", flush=True)
         if not len(split):
-            return Refined(tree, result, tuple(rounds), threshold)
+            return Refined(tree, result, tuple(rounds), threshold, criterion)
         finer = tree.subdivide(split)
         factors = _extend(factors, tree, finer, lambda rows: element_factors(finer, method, rows))
         if back is not None:
             back = _extend(back, tree, finer,
                            lambda rows: element_back_factors(finer, method, rows))
+        if to_emitters is not None:
+            to_emitters = _extend(to_emitters, tree, finer,
+                                  lambda rows: emitter_factors(finer, rows))
         tree = finer
 
 
 def _extend(rows: np.ndarray, tree: Hierarchy, finer: Hierarchy, compute) -> np.ndarray:
-    """(m', n): the rows of ``tree``'s leaves that ``finer`` keeps, and ``compute(positions)``
-    for its new leaves only."""
+    """(m', ...): the rows of ``tree``'s leaves that ``finer`` keeps, and
+    ``compute(positions)`` for its new leaves only."""
     kept = np.isin(finer.leaves, tree.leaves)
-    out = np.zeros((len(finer.leaves), rows.shape[1]))
+    out = np.zeros((len(finer.leaves), *rows.shape[1:]), rows.dtype)
     out[kept] = rows[np.searchsorted(tree.leaves, finer.leaves[kept])]
     out[~kept] = compute(np.flatnonzero(~kept))
     return out

@@ -85,7 +85,8 @@ def cmd_run(args):
                           "without --method and -k")
     run(args.scene, args.out, method=args.method or "hemicube", solver=args.solver,
         patch_size=args.patch_size, params=_params(args.param), knobs=_params(args.knob),
-        force=args.force, adaptive=args.adaptive, budget=args.budget, accuracy=args.accuracy)
+        force=args.force, adaptive=args.adaptive, budget=args.budget, accuracy=args.accuracy,
+        criterion=args.criterion)
 
 
 def cmd_compare(args):
@@ -157,9 +158,14 @@ def main(argv=None):
                    help="scene parameter (repeatable)")
     r.add_argument("--out", default=None, help="output folder (default prosim-out/SCENE)")
     r.add_argument("--force", action="store_true", help="overwrite an earlier run in --out")
-    r.add_argument("--adaptive", type=float, nargs="?", const=0.1, default=None,
+    r.add_argument("--adaptive", type=float, nargs="?", const=True, default=None,
                    metavar="THRESHOLD", help="substructure and refine where the light changes "
-                   "by more than THRESHOLD of white (default 0.1)")
+                   "by more than THRESHOLD of white (default 0.1 for --criterion max, 1e-3 "
+                   "for rms)")
+    r.add_argument("--criterion", choices=["max", "rms"], default="max",
+                   help="with --adaptive: keep the worst change between neighbouring "
+                   "elements under THRESHOLD (max), or each element's share of the RMS "
+                   "error (rms)")
     trade = r.add_mutually_exclusive_group()
     trade.add_argument("--budget", type=float, default=None, metavar="SECONDS",
                        help="choose the form-factor method and knobs predicted most accurate "

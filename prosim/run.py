@@ -23,8 +23,9 @@ OUTPUTS = ("solution.npz", "gouraud.png", "flat_wireframe.png", "convergence.png
 
 def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         patch_size: float | None = None, params=None, knobs=None, force: bool = False,
-        progress: bool = True, size=(800, 600), adaptive: float | None = None,
-        budget: float | None = None, accuracy: float | None = None) -> dict:
+        progress: bool = True, size=(800, 600), adaptive: float | bool | None = None,
+        budget: float | None = None, accuracy: float | None = None,
+        criterion: str = "max") -> dict:
     """Run the pipeline on a scene and write the pictures and report into ``out``.
 
     Parameters
@@ -40,8 +41,12 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         Target patch edge length (default: the scene's, see ``make_patches``).
     params, knobs : mapping, optional
         Scene parameters; form-factor method parameters.
-    adaptive : float, optional
-        Refine adaptively to this threshold (see :func:`prosim.adaptive.refine`).
+    adaptive : float or True, optional
+        Refine adaptively to this threshold, or to the criterion's default with True (see
+        :func:`prosim.adaptive.refine`).
+    criterion : {"max", "rms"}
+        What ``adaptive`` keeps down: the worst change between neighbours, or each
+        element's share of the RMS error.
     budget, accuracy : float, optional
         Instead of ``method`` and ``knobs``: the form-factor setting predicted most accurate
         within ``budget`` seconds, or fastest to an RMS error of ``accuracy``, from the
@@ -91,8 +96,9 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         from .formfactors import get_method
 
         refined = stage("refine", lambda: refine(
-            patches, get_method(method, **dict(knobs or {})), threshold=adaptive,
-            solver=solver, progress=progress))
+            patches, get_method(method, **dict(knobs or {})),
+            threshold=None if adaptive is True else adaptive, solver=solver,
+            progress=progress, criterion=criterion))
         F, solution = refined.result.patch_factors, refined.result.elements
     files = {name: out / name for name in OUTPUTS}
 
@@ -121,7 +127,8 @@ def _report(scene, patches, F, solution, stages, refined=None, choice=None) -> s
     if refined is not None:
         counts = ", ".join(f"{m} ({k} split)" for m, k in refined.rounds)
         mesh = (f"{patches.n} patches shoot, {solution.patches.n} elements receive "
-                f"(adaptive, threshold {refined.threshold:g}; elements per round: {counts})")
+                f"(adaptive, criterion {refined.criterion}, threshold {refined.threshold:g}; "
+                f"elements per round: {counts})")
     return f"""# {scene.name}: radiosity
 
 ![Gouraud shading, the scene's camera](gouraud.png)

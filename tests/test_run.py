@@ -45,10 +45,18 @@ def test_run_adaptive_refines_and_shows_the_elements(tmp_path):
     assert solution.patches.n > patches            # the saved solution is the elements'
     assert f"{solution.patches.n} elements receive" in report and "threshold 0.2" in report
     assert "| refine |" in report
-    # the light leaving all surfaces is what a plain solve on the patches finds
-    plain = run("cube_in_cube", tmp_path / "plain", knobs={"resolution": 16}, progress=False,
+    # the light leaving all surfaces is what a plain solve on the patches finds, with a
+    # hemicube fine enough not to alias the lamp (at 16 cells its power is 4 % high)
+    plain = run("cube_in_cube", tmp_path / "plain", knobs={"resolution": 64}, progress=False,
                 size=(80, 60))["solution"]
     assert solution.power() == pytest.approx(plain.power(), rel=0.03)
+    # --adaptive alone takes the criterion's default threshold
+    rms = tmp_path / "rms"
+    assert main(["run", "cube_in_cube", "--out", str(rms), "-k", "resolution=16",
+                 "--adaptive", "--criterion", "rms"]) == 0
+    report = (rms / "report.md").read_text()
+    assert "criterion rms, threshold 0.001" in report
+    assert Solution.load(rms / "solution.npz").power() == pytest.approx(plain.power(), rel=0.03)
 
 
 def test_run_chooses_the_method_for_an_accuracy_or_a_budget_and_says_so(tmp_path, capsys):

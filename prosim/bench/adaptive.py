@@ -5,10 +5,11 @@ is where the receiving elements are:
 
 * a *reference*: every patch split until no edge is longer than ``fine``;
 * *uniform* meshes: split until no edge is longer than 2 ``fine``, 4 ``fine`` ...;
-* *adaptive* meshes: :func:`prosim.adaptive.refine` at falling thresholds, never finer than
-  the finest uniform mesh (``min_edge`` = 2 ``fine``), so that the reference resolves both;
-  once from the patches, once from the uniform mesh of size ``FLOOR`` (a floor of
-  resolution where the light changes gently everywhere).
+* *adaptive* meshes: :func:`prosim.adaptive.refine` from the patches at falling thresholds,
+  by each criterion: ``max`` (no element differs from its neighbours by more than the
+  threshold: the worst error) and ``rms`` (no element adds more than the threshold's square
+  to the squared RMS: the error on the whole), never finer than the finest uniform mesh
+  (``min_edge`` = 2 ``fine``), so that the reference resolves both.
 
 Errors are :func:`prosim.adaptive.mesh_error` at the reference's element centres, of each
 mesh's radiosity held constant over each element (``flat``: the patch radiosity) and as
@@ -34,11 +35,11 @@ import time
 from pathlib import Path
 
 # scene: (patch size of the coarse mesh, reference element size); quick: a coarser reference
-CASES = {"angled_boxes": (1.0, 0.0625), "room": (1.25, 0.125)}
+CASES = {"angled_boxes": (1.0, 0.0625), "room": (1.25, 0.0625)}
 QUICK_CASES = {"angled_boxes": (1.0, 0.25), "room": (1.25, 0.5)}
-THRESHOLDS = (0.4, 0.2, 0.1, 0.05, 0.025)
-PICTURED = 0.1          # the adaptive run drawn, beside the uniform mesh nearest its size
-FLOOR = 0.5             # the second adaptive series starts from a uniform mesh of this size
+THRESHOLDS = {"max": (0.4, 0.2, 0.1, 0.05, 0.025),
+              "rms": (4e-3, 2e-3, 1.4e-3, 1e-3, 7e-4, 5e-4, 3.5e-4)}
+PICTURED = {"max": 0.1, "rms": 1.4e-3}    # the runs drawn, beside the uniform mesh nearest
 
 
 def bench_adaptive(quick=False, out="prosim-bench/adaptive") -> list[dict]:
@@ -97,43 +98,51 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive") -> list[dict]:
             uniform.append((h, tree, result, seconds, *error(tree, result)))
             line(f"uniform h={h:g}", tree, seconds, uniform[-1][4:])
             h *= 2
+        # every adaptive series begins where refine does: each patch one element
+        start = time.perf_counter()
+        whole = substructure(root, method)
+        seconds = time.perf_counter() - start
+        patches_only = (math.inf, root, whole, seconds, *error(root, whole))
+        line("patches", root, seconds, patches_only[4:])
         series = {}
-        for floor in (None, FLOOR) if FLOOR > 2 * fine else (None,):
-            runs = series[floor] = []
-            for threshold in THRESHOLDS:
+        for criterion, thresholds in THRESHOLDS.items():
+            runs = series[criterion] = [patches_only]
+            for threshold in thresholds:
                 start = time.perf_counter()
                 refined = refine(patches, method, threshold=threshold, max_depth=64,
-                                 min_edge=2 * fine,
-                                 start=None if floor is None else root.until(floor))
+                                 min_edge=2 * fine, criterion=criterion)
                 seconds = time.perf_counter() - start
                 runs.append((threshold, refined.hierarchy, refined.result, seconds,
                              *error(refined.hierarchy, refined.result)))
-                label = f"adaptive t={threshold:g}" + ("" if floor is None else f" h0={floor:g}")
-                line(label, refined.hierarchy, seconds, runs[-1][4:],
+                line(f"{criterion} t={threshold:g}", refined.hierarchy, seconds, runs[-1][4:],
                      f"  ({len(refined.rounds)} rounds)")
 
         columns = (("flat rms", 4), ("flat max", 5), ("gouraud rms", 6), ("gouraud max", 7))
         print("equal error: uniform's elements (and seconds) over adaptive's, interpolated "
               "log-log along the adaptive runs ('-': no adaptive run is as accurate)")
-        print(f"{'uniform':10s} {'adaptive from':16s}" +
+        print(f"{'uniform':10s} {'criterion':10s}" +
               "".join(f" {name:>16s}" for name, _ in columns))
         for h, tree, _, seconds, *errors in uniform:
-            for floor, runs in series.items():
+            for criterion, runs in series.items():
                 cells = []
                 for _, column in columns:
                     at = _at_equal_error(runs, column, errors[column - 4])
                     cells.append("-" if at is None else
                                  f"{len(tree.leaves) / at[0]:.1f}x ({seconds / at[1]:.1f}x)")
-                start = "the patches" if floor is None else f"uniform h={floor:g}"
-                print(f"{'h=' + f'{h:g}':10s} {start:16s}" + "".join(f" {c:>16s}" for c in cells))
+                print(f"{'h=' + f'{h:g}':10s} {criterion:10s}" +
+                      "".join(f" {c:>16s}" for c in cells))
+            if len(tree.leaves) < 3 * patches.n:
+                print(f"{'':10s} (3x fewer than {len(tree.leaves)} elements is fewer than the "
+                      f"{patches.n} patches: no refinement of them can be that small)")
         if len(uniform) >= 2 and uniform[1][4] > uniform[0][4] > 0:
             order = math.log2(uniform[1][4] / uniform[0][4])
             print(f"reference: observed order p = {order:.2f} (flat RMS, the two finest uniform "
                   f"meshes); its own flat RMS error is about "
                   f"{uniform[0][4] / (2 ** order - 1):.4f}")
-        shown = next(a for a in series[None] if a[0] == PICTURED)
-        _pictures(out, scene_name, min(uniform, key=lambda u: abs(len(u[1].leaves) -
-                                                                 len(shown[1].leaves))), shown)
+        for criterion, runs in series.items():
+            shown = next(run for run in runs if run[0] == PICTURED[criterion])
+            nearest = min(uniform, key=lambda u: abs(len(u[1].leaves) - len(shown[1].leaves)))
+            _pictures(out, scene_name, criterion, nearest, shown)
     return records
 
 
@@ -154,12 +163,12 @@ def _at_equal_error(runs, column, target):
     return None
 
 
-def _pictures(out, scene_name, uniform, adaptive):
-    """The element meshes over the shaded images: an adaptive one and a uniform one of
-    about as many elements."""
+def _pictures(out, scene_name, criterion, uniform, adaptive):
+    """The element meshes over the shaded images: an adaptive one (by ``criterion``) and
+    the uniform one nearest it in size."""
     from ..render import render
 
     for label, run in (("uniform", uniform), ("adaptive", adaptive)):
-        path = out / f"{scene_name}_{label}_mesh.png"
+        path = out / f"{scene_name}_{criterion}_{label}_mesh.png"
         render(run[2].elements, filename=path, wireframe=True, size=(1024, 768))
         print(f"  {path}: {len(run[1].leaves)} elements")

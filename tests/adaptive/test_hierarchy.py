@@ -154,7 +154,10 @@ def test_locate_finds_the_element_that_holds_each_finer_one(pyramid):
         finer.locate(coarse)
 
 
-def test_adaptive_results_converge_to_the_uniform_reference_as_the_threshold_falls():
+@pytest.mark.parametrize("criterion, thresholds", [("max", (0.4, 0.1, 0.02, 1e-9)),
+                                                   ("rms", (1e-2, 3e-3, 1e-3, 1e-12))])
+def test_adaptive_results_converge_to_the_uniform_reference_as_the_threshold_falls(
+        criterion, thresholds):
     from prosim.adaptive import mesh_error, refine
 
     room = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
@@ -163,17 +166,25 @@ def test_adaptive_results_converge_to_the_uniform_reference_as_the_threshold_fal
     reference = Hierarchy.of(room).until(fine)
     exact = substructure(reference, method).elements.radiosity
     errors, counts = [], []
-    for threshold in (0.4, 0.1, 0.02, 1e-9):
-        refined = refine(room, method, threshold=threshold, max_depth=64, min_edge=fine)
+    for threshold in thresholds:
+        refined = refine(room, method, threshold=threshold, max_depth=64, min_edge=fine,
+                         criterion=criterion)
         errors.append(mesh_error(refined.hierarchy, refined.result.elements.radiosity,
                                  reference, exact))
         counts.append(len(refined.hierarchy.leaves))
     rms, top = np.array(errors).T
     assert np.all(np.diff(rms) <= 1e-12) and np.all(np.diff(counts) >= 0)
     assert rms[2] < 0.5 * rms[0]
-    # with no threshold left, the mesh is the reference's and so is the light, but for the
-    # hemicube's ties (a ray through an edge hits either side: the trees order them apart)
-    assert counts[-1] == len(reference.leaves) and rms[-1] < 1e-4 and top[-1] < 2e-3
+    # with no threshold left, the mesh is the reference's wherever a picture could show a
+    # difference, and so is the light, but for the hemicube's ties (a ray through an edge
+    # hits either side: the trees order them apart)
+    from prosim.render.tonemap import KEY, auto_exposure
+    white = KEY / auto_exposure(reference.elements(), exact)
+    shown = mesh_error(refined.hierarchy, refined.result.elements.radiosity, reference, exact,
+                       clip=white)
+    assert counts[-1] <= len(reference.leaves) and shown[0] < 1e-4 and shown[1] < 2e-3
+    if criterion == "max":      # rms may leave whole what shows as white all over
+        assert counts[-1] == len(reference.leaves) and rms[-1] < 1e-4 and top[-1] < 2e-3
 
 
 def test_element_factors_are_exact_where_a_patch_is_in_plain_view():
@@ -229,10 +240,12 @@ def test_substructuring_through_a_solid_transmitting_shell():
     assert fine.radiosity[fine.patches.material == walls].min() > 0
     assert wall_mean(fine) == pytest.approx(wall_mean(plain), rel=0.05)
     assert fine.power() == pytest.approx(plain.power(), rel=0.03)
-    # the adaptive loop keeps its elements' T rows and computes the new ones: as if afresh
-    refined = refine(shell, method, threshold=0.01, max_depth=1)
-    assert len(refined.hierarchy.leaves) > shell.n
-    afresh = substructure(refined.hierarchy, method)
-    assert np.abs(afresh.element_back_factors).sum() > 0
-    assert wall_mean(refined.result.elements) == pytest.approx(wall_mean(afresh.elements),
-                                                               rel=1e-4)
+    # the adaptive loop keeps its elements' T rows and computes the new ones: as if afresh,
+    # by either criterion (rms sees the lamp through the shell only by its neighbours)
+    for criterion, threshold in (("max", 0.01), ("rms", 1e-4)):
+        refined = refine(shell, method, threshold=threshold, max_depth=1, criterion=criterion)
+        assert len(refined.hierarchy.leaves) > shell.n
+        afresh = substructure(refined.hierarchy, method)
+        assert np.abs(afresh.element_back_factors).sum() > 0
+        assert wall_mean(refined.result.elements) == \
+            pytest.approx(wall_mean(afresh.elements), rel=1e-4)

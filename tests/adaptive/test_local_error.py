@@ -1,0 +1,105 @@
+"""The ``rms`` criterion's pieces: the error estimate and the direct light it samples."""
+import numpy as np
+import pytest
+
+import prosim
+from prosim.adaptive import direct_light, emitter_factors, local_error, refine
+from prosim.errors import MeshError
+from prosim.formfactors.closed_forms import element_to_rectangle
+from prosim.patches.hierarchy import Hierarchy
+from prosim.records import Patches
+from prosim.render.tonemap import LUMINANCE
+from prosim.scene import Material
+
+GREY = Material("grey", reflectance=(0.5, 0.5, 0.5))
+LAMP = Material("lamp", reflectance=(0.0, 0.0, 0.0), emission=(2.0, 2.0, 2.0))
+FLOOR = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
+CEILING = [(0, 0, 1), (0, 1, 1), (1, 1, 1), (1, 0, 1)]        # faces down, onto the floor
+
+
+def _mean_square_by_sampling(polygon, centre, gradient, n=400):
+    """(1/A) integral over a parallelogram of (g . (x - c))^2, by a midpoint grid."""
+    a, b, _, d = polygon
+    s = (np.arange(n) + 0.5) / n
+    points = a + s[:, None, None] * (b - a) + s[None, :, None] * (d - a)
+    return float(np.mean(((points - centre) @ gradient) ** 2))
+
+
+def test_a_linear_field_gives_its_exact_mean_square_on_every_element():
+    floor = Patches.from_polygons([FLOOR], GREY)
+    tree = Hierarchy.of(floor).until(0.2)        # 8 x 8 elements of one region
+    elements = tree.elements()
+    gradient = np.array([0.3, -0.7, 0.0])
+    value = 1.0 + elements.centroids @ gradient          # 0.3 .. 1.3
+    radiosity = np.repeat(value[:, None], 3, axis=1)
+    assert LUMINANCE.sum() == pytest.approx(1.0)
+    white = 2.0                                  # above every value: nothing is clipped
+    estimate = local_error(elements, radiosity, white)
+    polygons = elements.polygons()
+    exact = [_mean_square_by_sampling(polygons[i], elements.centroids[i], gradient)
+             for i in range(elements.n)]
+    # corner and edge elements too: a linear field is fitted exactly from one side
+    assert estimate * white ** 2 == pytest.approx(exact, rel=1e-4)
+    # luminance above white shows as white: a field wholly above it changes nothing shown
+    assert np.allclose(local_error(elements, radiosity + 2.0, white), 0.0)
+
+
+def test_direct_light_at_the_samples_is_lamberts_closed_form_and_shadow_rays_cut_it():
+    room = Patches.from_polygons([FLOOR, CEILING], [GREY, LAMP])
+    tree = Hierarchy.of(room).uniform(1)
+    elements = tree.elements()
+    first = np.flatnonzero(np.linalg.norm(elements.centroids - [0.25, 0.25, 0], axis=1) < 1e-9)
+    samples = direct_light(tree, emitter_factors(tree), room.emission)
+    inset = 1e-2
+    corners = elements.polygons(first)[0]
+    points = np.concatenate([[[0.25, 0.25, 0]], corners + inset * ([0.25, 0.25, 0] - corners)])
+
+    def lit(x, y):       # the lamp overhead as four rectangles with a corner above (x, y)
+        return 0.5 * 2.0 * sum(element_to_rectangle(a, b, 1.0)
+                               for a in (x, 1 - x) for b in (y, 1 - y))
+
+    assert samples[first[0]] == pytest.approx([lit(x, y) for x, y, _ in points], rel=1e-6)
+    lamp = elements.emission.max(axis=1) > 0
+    assert np.all(samples[lamp] == 0)            # the lamp's elements face away from it all
+    # a small tile half-way up, on the line from the element's centre to the lamp's centre,
+    # shades that sample only
+    tile = [(0.325, 0.325, 0.5), (0.325, 0.425, 0.5), (0.425, 0.425, 0.5), (0.425, 0.325, 0.5)]
+    shaded = Hierarchy.of(Patches.from_polygons([FLOOR, CEILING, tile], [GREY, LAMP, GREY]))
+    shaded = shaded.uniform(1)
+    at = np.flatnonzero(np.linalg.norm(shaded.elements().centroids - [0.25, 0.25, 0],
+                                       axis=1) < 1e-9)
+    again = direct_light(shaded, emitter_factors(shaded), shaded.patches.emission)[at[0]]
+    assert again[0] == 0 and again[1:] == pytest.approx(samples[first[0]][1:], rel=1e-6)
+
+
+def test_the_rms_criterion_adds_nothing_in_uniform_light_and_refuses_unknown_criteria():
+    furnace = prosim.make_patches(prosim.load_scene("furnace"), max_edge=0.5)
+    assert refine(furnace, "hemicube", threshold=1e-6, criterion="rms").rounds == \
+        ((furnace.n, 0),)
+    with pytest.raises(MeshError, match="criterion is 'worst'.*'max', 'rms'"):
+        refine(furnace, "hemicube", criterion="worst")
+    with pytest.raises(MeshError, match="e.g. 0.001"):
+        refine(furnace, "hemicube", threshold=-1, criterion="rms")
+
+
+def test_the_rms_criterion_spends_fewer_elements_than_uniform_for_the_same_rms():
+    from prosim.adaptive import mesh_error, substructure
+    from prosim.formfactors import get_method
+    from prosim.render.tonemap import KEY, auto_exposure
+
+    patches = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
+    method = get_method("hemicube", resolution=16)
+    root = Hierarchy.of(patches)
+    reference = root.until(0.05)
+    exact = substructure(reference, method).elements.radiosity
+    white = KEY / auto_exposure(reference.elements(), exact)
+
+    def flat_rms(tree, radiosity):
+        return mesh_error(tree, radiosity, reference, exact, "flat", white)[0]
+
+    uniform = root.until(0.2)
+    uniform_rms = flat_rms(uniform, substructure(uniform, method).elements.radiosity)
+    by_rms = refine(patches, method, threshold=2e-3, max_depth=64, min_edge=0.1,
+                    criterion="rms")
+    assert flat_rms(by_rms.hierarchy, by_rms.result.elements.radiosity) < uniform_rms
+    assert len(by_rms.hierarchy.leaves) < len(uniform.leaves) / 1.5
