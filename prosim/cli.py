@@ -83,10 +83,13 @@ def cmd_run(args):
     if (args.budget is not None or args.accuracy is not None) and (args.method or args.knob):
         raise ProsimError("--budget and --accuracy choose the method and its knobs: give them "
                           "without --method and -k")
+    if args.criterion is not None and args.adaptive is None:
+        raise ProsimError(f"--criterion {args.criterion} says how --adaptive refines: give "
+                          "--adaptive too (with or without a threshold)")
     run(args.scene, args.out, method=args.method or "hemicube", solver=args.solver,
         patch_size=args.patch_size, params=_params(args.param), knobs=_params(args.knob),
         force=args.force, adaptive=args.adaptive, budget=args.budget, accuracy=args.accuracy,
-        criterion=args.criterion)
+        criterion=args.criterion or "max")
 
 
 def cmd_compare(args):
@@ -162,10 +165,10 @@ def main(argv=None):
                    metavar="THRESHOLD", help="substructure and refine where the light changes "
                    "by more than THRESHOLD of white (default 0.1 for --criterion max, 1e-3 "
                    "for rms)")
-    r.add_argument("--criterion", choices=["max", "rms"], default="max",
+    r.add_argument("--criterion", choices=["max", "rms"], default=None,
                    help="with --adaptive: keep the worst change between neighbouring "
-                   "elements under THRESHOLD (max), or each element's share of the RMS "
-                   "error (rms)")
+                   "elements under THRESHOLD (max, the default), or each element's share of "
+                   "the RMS error (rms)")
     trade = r.add_mutually_exclusive_group()
     trade.add_argument("--budget", type=float, default=None, metavar="SECONDS",
                        help="choose the form-factor method and knobs predicted most accurate "

@@ -59,6 +59,13 @@ def test_run_adaptive_refines_and_shows_the_elements(tmp_path):
     assert Solution.load(rms / "solution.npz").power() == pytest.approx(plain.power(), rel=0.03)
 
 
+def test_run_refuses_a_criterion_without_adaptive(tmp_path, capsys):
+    assert main(["run", "cube_in_cube", "--out", str(tmp_path / "c"), "--criterion",
+                 "rms"]) == 2
+    assert "give --adaptive too" in capsys.readouterr().err
+    assert not (tmp_path / "c").exists()
+
+
 def test_run_chooses_the_method_for_an_accuracy_or_a_budget_and_says_so(tmp_path, capsys):
     from prosim.trade import choose
 
