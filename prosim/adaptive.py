@@ -280,15 +280,15 @@ def emitter_factors(hierarchy: Hierarchy, rows=None, inset: float = 1e-2) -> np.
     points, normals = points.reshape(-1, 3), normals.reshape(-1, 3)
     visibility = Visibility.of(patches)
     polygons = patches.polygons(emitters)
-    aim = patches.centroids[emitters] + visibility.offset * patches.normals[emitters]
+    centres, facing_way = patches.centroids[emitters], patches.normals[emitters]
+    aim = centres + visibility.offset * facing_way
     for block in np.array_split(np.arange(len(points)),
                                 max(1, len(points) * len(emitters) // 200_000)):
         p = np.repeat(block, len(emitters))
         e = np.tile(np.arange(len(emitters)), len(block))
         # only an emitter that faces the point and has a corner in front of it sends light
         ahead = np.einsum("pkx,px->pk", polygons[e] - points[p][:, None], normals[p])
-        facing = np.einsum("px,px->p", points[p] - patches.centroids[emitters][e],
-                           patches.normals[emitters][e]) > 0
+        facing = np.einsum("px,px->p", points[p] - centres[e], facing_way[e]) > 0
         keep = facing & (ahead.max(axis=1) > 0)
         p, e = p[keep], e[keep]
         factor = point_to_polygon(points[p], normals[p], polygons[e])
@@ -339,7 +339,8 @@ def local_error(elements, radiosity: np.ndarray, white: float,
 
     from .render.tonemap import LUMINANCE
 
-    luminance = np.minimum(radiosity @ LUMINANCE, white)
+    own = radiosity @ LUMINANCE
+    luminance = np.minimum(own, white)
     owner, group = _corner_sharing(elements)
     incidence = sp.csr_matrix((np.ones(len(owner)), (owner, group)),
                               shape=(elements.n, group.max() + 1))
@@ -364,9 +365,8 @@ def local_error(elements, radiosity: np.ndarray, white: float,
     linear = np.where(used, np.einsum("mkx,mx->mk", corners, gradient), 0.0)
     estimate = (linear ** 2).sum(axis=1) / 12
     if direct is not None:
-        own = radiosity @ LUMINANCE
         shown = np.minimum(own[:, None] + direct[:, 1:] - direct[:, :1], white)
-        sampled = np.where(used, shown - np.minimum(own, white)[:, None], 0.0)
+        sampled = np.where(used, shown - luminance[:, None], 0.0)
         estimate = np.maximum(estimate, (sampled ** 2).sum(axis=1) / 12)
     alone = np.bincount(a, minlength=elements.n) == 0
     return np.where(alone, np.inf, estimate / white ** 2)
