@@ -107,17 +107,27 @@ def _solid_transmitters(patches) -> np.ndarray:
 def _summed_over_patches(hierarchy, elements, element_rows, rows=None) -> np.ndarray:
     """``element_rows(elements, block)``'s (b, m) rows over every element, summed over the
     elements of each patch: (len(rows), n)."""
+    from scipy.sparse import csr_matrix
+
     rows = np.arange(elements.n) if rows is None else np.asarray(rows)
+    n = hierarchy.patches.n
     patch = hierarchy.patch[hierarchy.leaves]
-    out = np.zeros((len(rows), hierarchy.patches.n))
+    into_patches = csr_matrix((np.ones(elements.n), (patch, np.arange(elements.n))),
+                              shape=(n, elements.n))                    # (n, m): 1 where e in j
+    out = np.zeros((len(rows), n))
     start = 0
     for block in np.array_split(rows, max(1, len(rows) // 64)):
         to_elements = element_rows(elements, block)[0]                 # (b, m)
-        for j in range(len(block)):
-            out[start + j] = np.bincount(patch, weights=to_elements[j],
-                                         minlength=hierarchy.patches.n)
+        out[start:start + len(block)] = (into_patches @ to_elements.T).T
         start += len(block)
     return out
+
+
+def _circumradii(patches) -> np.ndarray:
+    """(n,) float: each patch's largest distance from its centroid to a corner."""
+    corners = patches.vertices[np.maximum(patches.corners, 0)]              # (n, 4, 3)
+    far = np.linalg.norm(corners - patches.centroids[:, None, :], axis=2)
+    return np.where(patches.corners >= 0, far, 0.0).max(axis=1)
 
 
 def _exact_where_visible(patches, elements, block, rows):
@@ -126,12 +136,28 @@ def _exact_where_visible(patches, elements, block, rows):
     from .formfactors.polygons import point_to_polygon
 
     b, n = rows.shape
-    r, j = np.repeat(np.arange(b), n), np.tile(np.arange(n), b)
-    x, normal = elements.centroids[block][r], elements.normals[block][r]
-    exact = point_to_polygon(x, normal, patches.polygons(j))
-    # every emitter (a small one far off may fall between a hemicube's cells, or fill one)
-    # and whatever matters, by the method or exactly
     emits = patches.emission.max(axis=1) > 0
+    # every emitter (a small one far off may fall between a hemicube's cells, or fill one)
+    # and whatever matters, by the method or exactly. The exact factor is computed only
+    # where it can be over 0 and could be chosen: a patch that faces away from the element's
+    # centre, or lies wholly behind its plane, gives 0; one of area A whose nearest point is
+    # d away gives at most A / (pi d^2), so where that is under 1e-3 it matters only as an
+    # emitter or by the method (most of a large scene, from any one element)
+    centres, normal = elements.centroids[block], elements.normals[block]
+    offset = centres[:, None, :] - patches.centroids[None]                   # (b, n, 3)
+    d = np.maximum(np.linalg.norm(offset, axis=2) - _circumradii(patches)[None], 0.0)
+    with np.errstate(divide="ignore"):
+        may_matter = patches.areas[None] > 1e-3 * np.pi * d ** 2
+    tiny = 1e-12 * float(np.ptp(patches.vertices, axis=0).max())
+    faces_it = np.einsum("bnx,nx->bn", offset, patches.normals) > -tiny
+    corners = patches.vertices[np.where(patches.corners >= 0, patches.corners,
+                                        patches.corners[:, :1])]             # (n, 4, 3)
+    ahead = np.einsum("ncx,bx->bnc", corners, normal) - \
+        np.einsum("bx,bx->b", centres, normal)[:, None, None]
+    in_front = (ahead > -tiny).any(axis=2)
+    r, j = np.nonzero(faces_it & in_front & (emits[None] | (rows > 1e-3) | may_matter))
+    x, normal = centres[r], normal[r]
+    exact = point_to_polygon(x, normal, patches.polygons(j))
     chosen = (exact > 0) & (emits[j] | (exact > 1e-3) | (rows[r, j] > 1e-3))
     r, j, x, normal, exact = r[chosen], j[chosen], x[chosen], normal[chosen], exact[chosen]
     if not len(r):

@@ -206,6 +206,44 @@ def test_element_factors_are_exact_where_a_patch_is_in_plain_view():
     assert exact.sum() == pytest.approx(plain.sum(), rel=1e-12) == 1.0   # no light lost
 
 
+def test_the_far_field_bound_holds_and_skipping_by_it_changes_no_factor():
+    """F from a point to a polygon of area A whose nearest point is d away is at most
+    A / (pi d^2): ``_exact_where_visible`` computes no exact factor where that (or facing
+    away) says it cannot be chosen. Checked against Lambert's formula on every pair."""
+    from prosim.adaptive import _circumradii, _exact_where_visible
+    from prosim.formfactors.polygons import point_to_polygon
+
+    patches = prosim.make_patches(prosim.load_scene("cornell_box"), max_edge=0.35)
+    tree = Hierarchy.of(patches).uniform(1)
+    elements = tree.elements()
+    rng = np.random.default_rng(3)
+    block = rng.choice(elements.n, 40, replace=False)
+    r, j = np.repeat(block, patches.n), np.tile(np.arange(patches.n), len(block))
+    exact = point_to_polygon(elements.centroids[r], elements.normals[r], patches.polygons(j))
+    d = np.maximum(np.linalg.norm(elements.centroids[r] - patches.centroids[j], axis=1)
+                   - _circumradii(patches)[j], 0.0)
+    far = d > 0
+    assert np.all(exact[far] <= patches.areas[j][far] / (np.pi * d[far] ** 2))
+    assert (far & (exact > 0)).sum() > 1000                  # the bound was put to work
+
+    rows = element_factors(tree, get_method("hemicube", resolution=8), rows=block,
+                           exact_where_visible=False)
+    pruned = _exact_where_visible(patches, elements, block, rows.copy())
+    # the same pass with every pair computed: the rule it applies, written out
+    from prosim.formfactors.hybrid import wholly_visible
+    b = np.arange(len(block)).repeat(patches.n)
+    emits = patches.emission.max(axis=1) > 0
+    chosen = (exact > 0) & (emits[j] | (exact > 1e-3) | (rows[b, j] > 1e-3))
+    clear = wholly_visible(patches, elements.centroids[r][chosen], elements.normals[r][chosen],
+                           j[chosen], 1, 1.0)[:, 0]
+    made = np.zeros_like(rows)
+    made[b[chosen][clear], j[chosen][clear]] = exact[chosen][clear]
+    kept = np.where(made > 0, 0.0, rows)
+    every = made + kept * ((rows.sum(1) - made.sum(1)) / kept.sum(1))[:, None]
+    assert (made > 0).sum() > len(block)
+    np.testing.assert_array_equal(pruned, every)
+
+
 def test_refining_from_a_uniform_start_keeps_it_and_refuses_other_patches():
     from prosim.adaptive import refine
 
