@@ -57,7 +57,7 @@ class Substructured:
 
 
 def element_factors(hierarchy: Hierarchy, method, rows=None,
-                    exact_where_visible: bool = True) -> np.ndarray:
+                    exact_where_visible: bool = True, progress: bool = False) -> np.ndarray:
     """(m, n) F_ej from elements (``rows``: leaf positions, default all) to whole patches.
 
     Each element's row comes from ``method`` over all the elements, summed over each
@@ -68,16 +68,21 @@ def element_factors(hierarchy: Hierarchy, method, rows=None,
     row's other entries are scaled to keep its sum. Without
     it, a hemicube's aliasing (a few per cent of F at resolution 32, a pattern that moves
     with each element's centre) would be most of what finer elements change: it is the
-    noise the subdivision criterion would chase.
+    noise the subdivision criterion would chase. ``progress``: a bar for each pass.
     """
+    from tqdm import tqdm
+
     from .formfactors import get_method
 
     method = get_method(method)             # a name, or a method as it is
     elements = hierarchy.elements()
-    out = _summed_over_patches(hierarchy, elements, method._rows, rows)
+    out = _summed_over_patches(hierarchy, elements, method, rows, back=False,
+                               progress=f"element factors ({method.name})" if progress else None)
     if exact_where_visible:
         rows = np.arange(elements.n) if rows is None else np.asarray(rows)
-        for block in np.array_split(np.arange(len(rows)), max(1, len(rows) // 64)):
+        blocks = np.array_split(np.arange(len(rows)), max(1, len(rows) // 64))
+        for block in tqdm(blocks, desc="exact where in plain view", disable=not progress,
+                          unit="block", leave=False):
             out[block] = _exact_where_visible(hierarchy.patches, elements, rows[block],
                                               out[block])
     return out
@@ -95,7 +100,7 @@ def element_back_factors(hierarchy: Hierarchy, method, rows=None) -> np.ndarray:
     solid = _solid_transmitters(hierarchy.patches)[hierarchy.patch[hierarchy.leaves][rows]]
     out = np.zeros((len(rows), hierarchy.patches.n))
     if solid.any():
-        out[solid] = _summed_over_patches(hierarchy, elements, method._back_rows, rows[solid])
+        out[solid] = _summed_over_patches(hierarchy, elements, method, rows[solid], back=True)
     return out
 
 
@@ -104,10 +109,13 @@ def _solid_transmitters(patches) -> np.ndarray:
     return (patches.transmittance.max(axis=1) > 0) & (patches.twin < 0)
 
 
-def _summed_over_patches(hierarchy, elements, element_rows, rows=None) -> np.ndarray:
-    """``element_rows(elements, block)``'s (b, m) rows over every element, summed over the
-    elements of each patch: (len(rows), n)."""
+def _summed_over_patches(hierarchy, elements, method, rows=None, back: bool = False,
+                         progress: str | None = None) -> np.ndarray:
+    """``method``'s rows (its back rows if ``back``) from elements ``rows`` over every
+    element, summed over the elements of each patch: (len(rows), n). ``progress``: a bar
+    with that title."""
     from scipy.sparse import csr_matrix
+    from tqdm import tqdm
 
     rows = np.arange(elements.n) if rows is None else np.asarray(rows)
     n = hierarchy.patches.n
@@ -116,9 +124,15 @@ def _summed_over_patches(hierarchy, elements, element_rows, rows=None) -> np.nda
                               shape=(n, elements.n))                    # (n, m): 1 where e in j
     out = np.zeros((len(rows), n))
     start = 0
-    for block in np.array_split(rows, max(1, len(rows) // 64)):
-        to_elements = element_rows(elements, block)[0]                 # (b, m)
-        out[start:start + len(block)] = (into_patches @ to_elements.T).T
+    element_rows = method._back_rows if back else method._rows
+    blocks = np.array_split(rows, max(1, len(rows) // 64))
+    for block in tqdm(blocks, desc=progress, disable=progress is None, unit="block",
+                      leave=False):
+        if method.sums_into_columns:      # (b, m) rows would make this O(m^2)
+            out[start:start + len(block)] = element_rows(elements, block, columns=patch)[0]
+        else:
+            to_elements = element_rows(elements, block)[0]                 # (b, m)
+            out[start:start + len(block)] = (into_patches @ to_elements.T).T
         start += len(block)
     return out
 
@@ -178,7 +192,8 @@ def _exact_where_visible(patches, elements, block, rows):
 
 def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: float = 1e-9,
                  factors: np.ndarray | None = None,
-                 back_factors: np.ndarray | None = None) -> Substructured:
+                 back_factors: np.ndarray | None = None,
+                 progress: bool = False) -> Substructured:
     """Solve the patches with factors from the elements, then gather the elements.
 
     Parameters
@@ -190,13 +205,16 @@ def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: fl
     factors, back_factors : (m, n) float, optional
         F_ej and T_ej already computed (see :func:`element_factors`,
         :func:`element_back_factors`; T only matters where solid walls transmit).
+    progress : bool
+        Bars while the element factors are computed.
     """
     from .formfactors import get_method
     from .solvers import solve
 
     method = get_method(method)             # a name, or a method as it is
     patches, elements = hierarchy.patches, hierarchy.elements()
-    fe = element_factors(hierarchy, method) if factors is None else np.asarray(factors)
+    fe = element_factors(hierarchy, method, progress=progress) if factors is None else \
+        np.asarray(factors)
     solid = _solid_transmitters(patches)
     te = None
     if solid.any():

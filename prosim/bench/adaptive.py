@@ -62,7 +62,7 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive") -> list[dict]:
         root = Hierarchy.of(patches)
         start = time.perf_counter()
         reference_tree = root.until(fine)
-        reference = substructure(reference_tree, method).elements.radiosity
+        reference = substructure(reference_tree, method, progress=True).elements.radiosity
         print(f"\n{scene_name}: {patches.n} patches shoot; reference: elements of edge <= "
               f"{fine:g}, {len(reference_tree.leaves)} elements, "
               f"{time.perf_counter() - start:.1f} s", flush=True)

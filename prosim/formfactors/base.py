@@ -56,6 +56,9 @@ class FormFactorMethod:
     handles_occlusion: ClassVar[bool] = False
     exact_unoccluded: ClassVar[bool] = False
     needs_planar: ClassVar[bool] = True
+    # ``_rows(patches, rows, columns=...)`` sums patches into columns as it goes (what a
+    # patch's elements need: the summed rows, without the (rows, elements) ones first)
+    sums_into_columns: ClassVar[bool] = False
 
     def matrix(self, patches: Patches, progress: bool = False, back="auto") -> FormFactors:
         """All form factors F_ij, (n, n).

@@ -83,6 +83,7 @@ class Hemicube(FormFactorMethod):
 
     name: ClassVar[str] = "hemicube"
     handles_occlusion: ClassVar[bool] = True
+    sums_into_columns: ClassVar[bool] = True
 
     def __post_init__(self):
         if not (isinstance(self.resolution, (int, np.integer)) and self.resolution >= 2
@@ -93,22 +94,24 @@ class Hemicube(FormFactorMethod):
             raise FormFactorError(f"hemicube: sample_order is {self.sample_order!r}; give 0 "
                                   "(the centre) to 16")
 
-    def _rows(self, patches, rows):
+    def _rows(self, patches, rows, columns=None):
         return hemicube_rows(patches, rows, self.resolution, self.sample_order, self.rotate,
-                             self.seed, facing=1.0)
+                             self.seed, facing=1.0, columns=columns)
 
-    def _back_rows(self, patches, rows):
+    def _back_rows(self, patches, rows, columns=None):
         """The hemicube set behind the patch (Rushmeier & Torrance 1987)."""
         return hemicube_rows(patches, rows, self.resolution, self.sample_order, self.rotate,
-                             self.seed, facing=-1.0)
+                             self.seed, facing=-1.0, columns=columns)
 
 
 def hemicube_rows(patches, rows, resolution, sample_order, rotate, seed, facing,
-                  per_point=False):
+                  per_point=False, columns=None):
     """(len(rows), n) form factors by hemicubes over sample points of the given patches;
     ``facing`` = -1 puts the hemicubes behind the patches (transmission). With
     ``per_point``, the (len(rows), p, n) factors of each sample point, unweighted, and the
-    points' weights (len(rows), p)."""
+    points' weights (len(rows), p). ``columns`` (n,) int: the column each patch's cells add
+    to instead of its own, n' = columns.max() + 1 of them (elements summed into their
+    patches, without rows as long as all the elements)."""
     vis = Visibility.of(patches)
     directions, delta = hemicube_cells(resolution)
     points, weights = sample_points(patches, rows, sample_order)
@@ -117,7 +120,8 @@ def hemicube_rows(patches, rows, resolution, sample_order, rotate, seed, facing,
     if rotate:
         angles = np.random.default_rng([seed, 0x6865]).uniform(0, 2 * np.pi, patches.n)[rows]
     frames = tangent_frames(facing * patches.normals[rows], angles)          # (b, 3, 3)
-    out = np.zeros((b, p, patches.n))
+    columns = np.arange(patches.n) if columns is None else np.asarray(columns)
+    out = np.zeros((b, p, int(columns.max()) + 1))
     start_rays = vis.rays
     per_row = p * len(directions)
     step = max(1, RAYS_PER_BATCH // per_row)
@@ -132,7 +136,7 @@ def hemicube_rows(patches, rows, resolution, sample_order, rotate, seed, facing,
         row_index = np.broadcast_to(np.arange(len(world))[:, None, None], hit.shape)
         point_index = np.broadcast_to(np.arange(p)[None, :, None], hit.shape)
         ok = (hit >= 0) & (hit != rows[sl][:, None, None])
-        np.add.at(out[sl], (row_index[ok], point_index[ok], hit[ok]), w[ok])
+        np.add.at(out[sl], (row_index[ok], point_index[ok], columns[hit[ok]]), w[ok])
     counts = {"rays": vis.rays - start_rays, "cells": len(directions) * p * b}
     if per_point:
         return out, weights, counts
