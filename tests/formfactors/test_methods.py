@@ -97,6 +97,23 @@ def test_hemicube_cell_error_falls_at_the_declared_rate():
     assert 1.0 <= _slope(res, rms) <= 2.0          # declared: resolution^-3/2
 
 
+def test_hemicube_rows_summed_into_columns_are_the_rows_summed():
+    """What element factors use: each patch's cells added to a column (its own patch's)."""
+    patches = make_patches(load_scene("cube_in_cube"), max_edge=0.5)
+    method = get_method("hemicube", resolution=8)
+    rows = np.arange(0, patches.n, 7)
+    columns = patches.region                       # any grouping of the patches
+    full = method._rows(patches, rows)[0]                                  # (r, n)
+    summed = method._rows(patches, rows, columns=columns)[0]              # (r, regions)
+    expected = np.stack([np.bincount(columns, weights=row) for row in full])
+    assert summed.shape == expected.shape and len(np.unique(columns)) < patches.n
+    np.testing.assert_allclose(summed, expected, rtol=1e-12, atol=1e-15)
+    back_full = method._back_rows(patches, rows)[0]
+    np.testing.assert_allclose(method._back_rows(patches, rows, columns=columns)[0],
+                               [np.bincount(columns, weights=row) for row in back_full],
+                               rtol=1e-12, atol=1e-15)
+
+
 def test_nusselt_error_falls_at_the_declared_rate():
     patches, exact = _tilted_pair()
     rays = [64, 256, 1024, 4096]
