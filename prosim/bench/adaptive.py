@@ -42,8 +42,15 @@ THRESHOLDS = {"max": (0.4, 0.2, 0.1, 0.05, 0.025),
 PICTURED = {"max": 0.1, "rms": 1.4e-3}    # the runs drawn, beside the uniform mesh nearest
 
 
-def bench_adaptive(quick=False, out="prosim-bench/adaptive") -> list[dict]:
-    """Prints the tables and writes the pictures; returns a dict per mesh measured."""
+def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
+                   thresholds=None) -> list[dict]:
+    """Prints the tables and writes the pictures; returns a dict per mesh measured.
+
+    ``cases`` ({scene: (patch size, reference element size)}) and ``thresholds``
+    ({criterion: thresholds}; each criterion's run nearest :data:`PICTURED` is drawn) replace
+    :data:`CASES` and :data:`THRESHOLDS`: e.g. a finer reference, ``cases={"room": (1.25, 0.03125)}``, and
+    rms thresholds down to 1.2e-4 to follow it (about an hour on 2 cores).
+    """
     from .. import load_scene, make_patches
     from ..adaptive import mesh_error, refine, substructure
     from ..formfactors import get_method
@@ -57,7 +64,10 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive") -> list[dict]:
     print(f"prosim bench adaptive: hemicube {method.resolution}, {os.cpu_count()} cores; "
           f"pictures in {out}/")
     records = []
-    for scene_name, (base, fine) in (QUICK_CASES if quick else CASES).items():
+    if cases is None:
+        cases = QUICK_CASES if quick else CASES
+    thresholds = THRESHOLDS if thresholds is None else thresholds
+    for scene_name, (base, fine) in cases.items():
         patches = make_patches(load_scene(scene_name), max_edge=base)
         root = Hierarchy.of(patches)
         start = time.perf_counter()
@@ -105,9 +115,9 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive") -> list[dict]:
         patches_only = (math.inf, root, whole, seconds, *error(root, whole))
         line("patches", root, seconds, patches_only[4:])
         series = {}
-        for criterion, thresholds in THRESHOLDS.items():
+        for criterion, values in thresholds.items():
             runs = series[criterion] = [patches_only]
-            for threshold in thresholds:
+            for threshold in values:
                 start = time.perf_counter()
                 refined = refine(patches, method, threshold=threshold, max_depth=64,
                                  min_edge=2 * fine, criterion=criterion)
@@ -140,7 +150,7 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive") -> list[dict]:
                   f"meshes); its own flat RMS error is about "
                   f"{uniform[0][4] / (2 ** order - 1):.4f}")
         for criterion, runs in series.items():
-            shown = next(run for run in runs if run[0] == PICTURED[criterion])
+            shown = min(runs[1:], key=lambda run: abs(math.log(run[0] / PICTURED[criterion])))
             nearest = min(uniform, key=lambda u: abs(len(u[1].leaves) - len(shown[1].leaves)))
             _pictures(out, scene_name, criterion, nearest, shown)
     return records
