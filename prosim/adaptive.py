@@ -64,8 +64,10 @@ def element_factors(hierarchy: Hierarchy, method, rows=None,
     patch's. With ``exact_where_visible`` (Baum et al.'s hybrid, here between an element and
     a whole patch), where the patch is in plain view of the element's centre (shadow rays to
     its centre and inset corners all clear) and either emits or matters (F_ej > 1e-3 by
-    the method or exactly), F_ej is Lambert's exact point-to-polygon factor instead, and the
-    row's other entries are scaled to keep its sum. Without
+    the method or exactly), F_ej is Lambert's exact point-to-polygon factor instead; an
+    emitting patch in front of the element takes it even when partly hidden, times the
+    share of those five rays that are clear. The row's other entries are scaled to keep its
+    sum. Without
     it, a hemicube's aliasing (a few per cent of F at resolution 32, a pattern that moves
     with each element's centre) would be most of what finer elements change: it is the
     noise the subdivision criterion would chase. ``progress``: a bar for each pass.
@@ -146,7 +148,7 @@ def _circumradii(patches) -> np.ndarray:
 
 def _exact_where_visible(patches, elements, block, rows):
     """``rows`` (b, n) with the pairs that matter and are in plain view made exact."""
-    from .formfactors.hybrid import wholly_visible
+    from .formfactors.hybrid import visible_fraction
     from .formfactors.polygons import point_to_polygon
 
     b, n = rows.shape
@@ -176,14 +178,19 @@ def _exact_where_visible(patches, elements, block, rows):
     r, j, x, normal, exact = r[chosen], j[chosen], x[chosen], normal[chosen], exact[chosen]
     if not len(r):
         return rows
-    clear = wholly_visible(patches, x, normal, j, 1, 1.0)[:, 0]
-    r, j, exact = r[clear], j[clear], exact[clear]
+    seen = visible_fraction(patches, x, normal, j, 1, 1.0)[:, 0]
+    # an emitter partly hidden takes the exact factor times the share of it in view (Baum's
+    # hybrid): a hemicube gives a small lamp's patch seen past an edge a whole cell or none
+    use = (seen == 1.0) | emits[j]
+    r, j, exact = r[use], j[use], (exact * seen)[use]
     # the cells a method gave a small lamp too many (or too few) belong to what lies around
     # it: the rest of the row takes them up in proportion, so the row keeps its sum (1 in a
     # closed scene) and no light is lost or made
     made = np.zeros_like(rows)
     made[r, j] = exact
-    kept = np.where(made > 0, 0.0, rows)
+    replaced = np.zeros(rows.shape, bool)
+    replaced[r, j] = True
+    kept = np.where(replaced, 0.0, rows)
     left = kept.sum(axis=1)
     scale = np.divide(np.maximum(rows.sum(axis=1) - made.sum(axis=1), 0.0), left,
                       out=np.ones_like(left), where=left > 0)

@@ -101,6 +101,12 @@ class Hybrid(FormFactorMethod):
 def wholly_visible(patches, points, normals, j, p, facing):
     """(pairs, p) bool: the centre and the (slightly inset) corners of patch j are all in
     plain view of each point."""
+    return visible_fraction(patches, points, normals, j, p, facing) == 1.0
+
+
+def visible_fraction(patches, points, normals, j, p, facing):
+    """(pairs, p) float: the share of patch j's centre and (slightly inset) corners in
+    plain view of each point (0, 1/5 ... 1; a triangle's third corner counts twice)."""
     vis = Visibility.of(patches)
     poly = patches.polygons(j)
     centre = patches.centroids[j][:, None, :]
@@ -110,4 +116,4 @@ def wholly_visible(patches, points, normals, j, p, facing):
     origins = points + vis.offset * normals
     clear = vis.unblocked(np.repeat(origins, 5, axis=0), targets.reshape(-1, 3),
                           through_back_faces=facing < 0)
-    return clear.reshape(-1, p, 5).all(axis=2)
+    return clear.reshape(-1, p, 5).mean(axis=2)

@@ -182,9 +182,20 @@ def test_adaptive_results_converge_to_the_uniform_reference_as_the_threshold_fal
     white = KEY / auto_exposure(reference.elements(), exact)
     shown = mesh_error(refined.hierarchy, refined.result.elements.radiosity, reference, exact,
                        clip=white)
-    assert counts[-1] <= len(reference.leaves) and shown[0] < 1e-4 and shown[1] < 2e-3
-    if criterion == "max":      # rms may leave whole what shows as white all over
+    if criterion == "max":
         assert counts[-1] == len(reference.leaves) and rms[-1] < 1e-4 and top[-1] < 2e-3
+        assert shown[0] < 1e-4 and shown[1] < 2e-3
+    else:
+        # rms leaves whole only what shows as white all over (the reference's light there
+        # is at or above white everywhere)...
+        from prosim.render.tonemap import LUMINANCE
+        owner = refined.hierarchy.locate(reference)
+        whole = np.flatnonzero(np.bincount(owner) > 1)
+        assert counts[-1] < len(reference.leaves) and len(whole)
+        assert np.all(exact[np.isin(owner, whole)] @ LUMINANCE >= white)
+        # ...and those shoot as a whole, not as their children's mean: the patches' light
+        # moves by that little, everywhere (cube_in_cube: 1.4e-4 of white, RMS)
+        assert shown[0] < 3e-4 and shown[1] < 2e-3
 
 
 def test_element_factors_are_exact_where_a_patch_is_in_plain_view():
@@ -230,18 +241,44 @@ def test_the_far_field_bound_holds_and_skipping_by_it_changes_no_factor():
                            exact_where_visible=False)
     pruned = _exact_where_visible(patches, elements, block, rows.copy())
     # the same pass with every pair computed: the rule it applies, written out
-    from prosim.formfactors.hybrid import wholly_visible
+    from prosim.formfactors.hybrid import visible_fraction
     b = np.arange(len(block)).repeat(patches.n)
     emits = patches.emission.max(axis=1) > 0
     chosen = (exact > 0) & (emits[j] | (exact > 1e-3) | (rows[b, j] > 1e-3))
-    clear = wholly_visible(patches, elements.centroids[r][chosen], elements.normals[r][chosen],
-                           j[chosen], 1, 1.0)[:, 0]
-    made = np.zeros_like(rows)
-    made[b[chosen][clear], j[chosen][clear]] = exact[chosen][clear]
-    kept = np.where(made > 0, 0.0, rows)
+    seen = visible_fraction(patches, elements.centroids[r][chosen],
+                            elements.normals[r][chosen], j[chosen], 1, 1.0)[:, 0]
+    use = (seen == 1) | emits[j[chosen]]
+    made, replaced = np.zeros_like(rows), np.zeros(rows.shape, bool)
+    made[b[chosen][use], j[chosen][use]] = (exact[chosen] * seen)[use]
+    replaced[b[chosen][use], j[chosen][use]] = True
+    kept = np.where(replaced, 0.0, rows)
     every = made + kept * ((rows.sum(1) - made.sum(1)) / kept.sum(1))[:, None]
-    assert (made > 0).sum() > len(block)
-    np.testing.assert_array_equal(pruned, every)
+    assert (made > 0).sum() > len(block) and ((0 < seen) & (seen < 1)).any()
+    np.testing.assert_allclose(pruned, every, rtol=1e-12, atol=1e-15)
+
+
+def test_a_small_lamp_partly_hidden_takes_its_exact_factor_times_the_share_in_view():
+    """The room's bulb (216 patches of about 1 cm2) seen from the ceiling past the rim of
+    its shade: a 16-cell hemicube gives each patch a whole cell or none, up to 7 times the
+    light. ``element_factors`` takes the exact factor times the share of each patch's
+    centre and corners in view, which a 256-cell hemicube confirms."""
+    patches = prosim.make_patches(prosim.load_scene("room"), max_edge=1.25)
+    tree = Hierarchy.of(patches).until(0.25)
+    elements = tree.elements()
+    names = np.array([m.name for m in patches.materials])
+    bulb = np.flatnonzero(names[patches.material] == "bulb")
+    ceiling = np.flatnonzero((names[elements.material] == "ceiling") &
+                             (np.linalg.norm(elements.centroids[:, :2] - [3.35, 1.95],
+                                             axis=1) < 1.6))
+    coarse = get_method("hemicube", resolution=16)
+    plain = element_factors(tree, coarse, rows=ceiling, exact_where_visible=False)[:, bulb]
+    worst = ceiling[np.argsort(-plain.sum(axis=1))[:24]]       # the cells that caught it
+    fine = element_factors(tree, get_method("hemicube", resolution=256), rows=worst,
+                           exact_where_visible=False)[:, bulb].sum(axis=1)
+    ours = element_factors(tree, coarse, rows=worst)[:, bulb].sum(axis=1)
+    aliased = plain[np.argsort(-plain.sum(axis=1))[:24]].sum(axis=1)
+    assert np.abs(aliased - fine).max() > 3 * fine.max()        # what the cells alone give
+    assert np.abs(ours - fine).max() < 0.15 * fine.max()
 
 
 def test_refining_from_a_uniform_start_keeps_it_and_refuses_other_patches():
