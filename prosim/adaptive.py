@@ -122,8 +122,9 @@ def _summed_over_patches(hierarchy, elements, method, rows=None, back: bool = Fa
     rows = np.arange(elements.n) if rows is None else np.asarray(rows)
     n = hierarchy.patches.n
     patch = hierarchy.patch[hierarchy.leaves]
-    into_patches = csr_matrix((np.ones(elements.n), (patch, np.arange(elements.n))),
-                              shape=(n, elements.n))                    # (n, m): 1 where e in j
+    if not method.sums_into_columns:
+        into_patches = csr_matrix((np.ones(elements.n), (patch, np.arange(elements.n))),
+                                  shape=(n, elements.n))                # (n, m): 1 where e in j
     out = np.zeros((len(rows), n))
     start = 0
     element_rows = method._back_rows if back else method._rows

@@ -48,8 +48,9 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
 
     ``cases`` ({scene: (patch size, reference element size)}) and ``thresholds``
     ({criterion: thresholds}; each criterion's run nearest :data:`PICTURED` is drawn) replace
-    :data:`CASES` and :data:`THRESHOLDS`: e.g. a finer reference, ``cases={"room": (1.25, 0.03125)}``, and
-    rms thresholds down to 1.2e-4 to follow it (about an hour on 2 cores).
+    :data:`CASES` and :data:`THRESHOLDS`: e.g. a finer reference,
+    ``cases={"room": (1.25, 0.03125)}``, and rms thresholds down to 1.2e-4 to follow it
+    (475 991 reference elements, 8.5 GB of factors; about an hour on 2 cores).
     """
     from .. import load_scene, make_patches
     from ..adaptive import mesh_error, refine, substructure
