@@ -50,7 +50,7 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
     ({criterion: thresholds}; each criterion's run nearest :data:`PICTURED` is drawn) replace
     :data:`CASES` and :data:`THRESHOLDS`: e.g. a finer reference,
     ``cases={"room": (1.25, 0.03125)}``, and rms thresholds down to 1.2e-4 to follow it
-    (475 991 reference elements, 8.5 GB of factors; about an hour on 2 cores).
+    (475 991 reference elements, 8.5 GB of factors; 16 minutes here at hemicube 16).
     """
     from .. import load_scene, make_patches
     from ..adaptive import mesh_error, refine, substructure
