@@ -140,6 +140,15 @@ def _summed_over_patches(hierarchy, elements, method, rows=None, back: bool = Fa
     return out
 
 
+def _facing(points, normals, polygons, centres, polygon_normals, slack: float = 0.0):
+    """bool, broadcast over the leading axes: each polygon (..., 4, 3, its centre and normal
+    (..., 3)) faces the point (..., 3) and has a corner in front of the point's plane (by
+    more than ``-slack``): only then can it send the point light."""
+    ahead = np.einsum("...kx,...x->...k", polygons - points[..., None, :], normals)
+    faces = np.einsum("...x,...x->...", points - centres, polygon_normals)
+    return (faces > -slack) & (ahead.max(axis=-1) > -slack)
+
+
 def _circumradii(patches) -> np.ndarray:
     """(n,) float: each patch's largest distance from its centroid to a corner."""
     corners = patches.vertices[np.maximum(patches.corners, 0)]              # (n, 4, 3)
@@ -160,19 +169,18 @@ def _exact_where_visible(patches, elements, block, rows):
     # centre, or lies wholly behind its plane, gives 0; one of area A whose nearest point is
     # d away gives at most A / (pi d^2), so where that is under 1e-3 it matters only as an
     # emitter or by the method (most of a large scene, from any one element)
+    from .formfactors.base import cached_on
+
     centres, normal = elements.centroids[block], elements.normals[block]
-    offset = centres[:, None, :] - patches.centroids[None]                   # (b, n, 3)
-    d = np.maximum(np.linalg.norm(offset, axis=2) - _circumradii(patches)[None], 0.0)
+    reach = cached_on(patches, "circumradii", _circumradii)
+    d = np.maximum(np.linalg.norm(centres[:, None, :] - patches.centroids[None], axis=2)
+                   - reach[None], 0.0)                                       # (b, n)
     with np.errstate(divide="ignore"):
         may_matter = patches.areas[None] > 1e-3 * np.pi * d ** 2
-    tiny = 1e-12 * float(np.ptp(patches.vertices, axis=0).max())
-    faces_it = np.einsum("bnx,nx->bn", offset, patches.normals) > -tiny
-    corners = patches.vertices[np.where(patches.corners >= 0, patches.corners,
-                                        patches.corners[:, :1])]             # (n, 4, 3)
-    ahead = np.einsum("ncx,bx->bnc", corners, normal) - \
-        np.einsum("bx,bx->b", centres, normal)[:, None, None]
-    in_front = (ahead > -tiny).any(axis=2)
-    r, j = np.nonzero(faces_it & in_front & (emits[None] | (rows > 1e-3) | may_matter))
+    tiny = 1e-12 * float(np.ptp(patches.vertices, axis=0).max())   # keep the borderline
+    sends = _facing(centres[:, None], normal[:, None], patches.polygons()[None],
+                    patches.centroids[None], patches.normals[None], slack=tiny)
+    r, j = np.nonzero(sends & (emits[None] | (rows > 1e-3) | may_matter))
     x, normal = centres[r], normal[r]
     exact = point_to_polygon(x, normal, patches.polygons(j))
     chosen = (exact > 0) & (emits[j] | (exact > 1e-3) | (rows[r, j] > 1e-3))
@@ -338,10 +346,7 @@ def emitter_factors(hierarchy: Hierarchy, rows=None, inset: float = 1e-2) -> np.
                                 max(1, len(points) * len(emitters) // 200_000)):
         p = np.repeat(block, len(emitters))
         e = np.tile(np.arange(len(emitters)), len(block))
-        # only an emitter that faces the point and has a corner in front of it sends light
-        ahead = np.einsum("pkx,px->pk", polygons[e] - points[p][:, None], normals[p])
-        facing = np.einsum("px,px->p", points[p] - centres[e], facing_way[e]) > 0
-        keep = facing & (ahead.max(axis=1) > 0)
+        keep = _facing(points[p], normals[p], polygons[e], centres[e], facing_way[e])
         p, e = p[keep], e[keep]
         factor = point_to_polygon(points[p], normals[p], polygons[e])
         seen = factor > 0
