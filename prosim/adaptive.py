@@ -392,12 +392,34 @@ def local_error(elements, radiosity: np.ndarray, white: float,
 
     An element with no neighbour in its group gets inf, as in :func:`contrast`: nothing
     tells how the light changes across it, so it is split once to find out."""
-    from scipy import sparse as sp
-
     from .render.tonemap import LUMINANCE
 
     own = radiosity @ LUMINANCE
     luminance = np.minimum(own, white)
+    gradient, alone = _gradients(elements, luminance)
+    corners = elements.polygons() - elements.centroids[:, None]             # (m, 4, 3)
+    used = elements.corners >= 0
+    linear = np.where(used, np.einsum("mkx,mx->mk", corners, gradient), 0.0)
+    estimate = (linear ** 2).sum(axis=1) / 12
+    if direct is not None:
+        sampled = np.where(used, _shown_at_corners(own, white, direct) - luminance[:, None],
+                           0.0)
+        estimate = np.maximum(estimate, (sampled ** 2).sum(axis=1) / 12)
+    return np.where(alone, np.inf, estimate / white ** 2)
+
+
+def _shown_at_corners(own, white, direct):
+    """(m, 4): the luminance shown at each element's corner samples: its own, changed by
+    the direct light there against its centre's, clipped at white."""
+    return np.minimum(own[:, None] + direct[:, 1:] - direct[:, :1], white)
+
+
+def _gradients(elements, luminance):
+    """(m, 3) float: each element's luminance gradient in its plane, by least squares from
+    the neighbours of its smoothing group that share a corner; and (m,) bool: the elements
+    with no such neighbour (their gradient is 0: nothing tells)."""
+    from scipy import sparse as sp
+
     owner, group = _corner_sharing(elements)
     incidence = sp.csr_matrix((np.ones(len(owner)), (owner, group)),
                               shape=(elements.n, group.max() + 1))
@@ -417,16 +439,44 @@ def local_error(elements, radiosity: np.ndarray, white: float,
     system = moments + (ridge + 1.0)[:, None, None] * normal[:, :, None] * normal[:, None, :] + \
         ridge[:, None, None] * np.eye(3)
     gradient = np.linalg.solve(system, rhs[:, :, None])[:, :, 0]
-    corners = elements.polygons() - elements.centroids[:, None]             # (m, 4, 3)
-    used = elements.corners >= 0
-    linear = np.where(used, np.einsum("mkx,mx->mk", corners, gradient), 0.0)
-    estimate = (linear ** 2).sum(axis=1) / 12
-    if direct is not None:
-        shown = np.minimum(own[:, None] + direct[:, 1:] - direct[:, :1], white)
-        sampled = np.where(used, shown - luminance[:, None], 0.0)
-        estimate = np.maximum(estimate, (sampled ** 2).sum(axis=1) / 12)
-    alone = np.bincount(a, minlength=elements.n) == 0
-    return np.where(alone, np.inf, estimate / white ** 2)
+    return gradient, np.bincount(a, minlength=elements.n) == 0
+
+
+def split_axes(tree: Hierarchy, radiosity: np.ndarray, white: float,
+               direct: np.ndarray | None = None, min_edge: float = 0.0,
+               ratio: float = 2.0, aspect: float = 8.0) -> np.ndarray:
+    """(m,) int: how to split each element (leaf) of ``tree``, as
+    :meth:`Hierarchy.subdivide` takes it: -1 into four, 0 or 1 halved across that axis.
+
+    A quad is halved across the axis along which the shown luminance (clipped at
+    ``white``) changes more than ``ratio`` times as much as along the other: by its
+    gradient (as :func:`local_error` estimates it), or by the direct light at its corners
+    (``direct``, (m, 5) from :func:`direct_light`) where that changes more. Halving then
+    removes most of the change for one element more, where four children would take
+    three. A quad is also halved when only one of its axes is longer than ``min_edge``,
+    and never into children more than ``aspect`` times as long as wide."""
+    from .render.tonemap import LUMINANCE
+
+    leaves = tree.leaves
+    lengths = tree.axis_lengths()[leaves]
+    long = lengths > min_edge * (1 + 1e-9)
+    out = np.full(len(leaves), -1)
+    if np.isfinite(ratio):                 # ratio = inf: min_edge's rule alone
+        own = np.asarray(radiosity) @ LUMINANCE
+        gradient, _ = _gradients(tree.elements(), np.minimum(own, white))
+        change = np.abs(np.einsum("mkx,mx->mk", tree.axis_vectors(leaves), gradient))
+        if direct is not None:
+            a, b, c, d = _shown_at_corners(own, white, direct).T
+            change = np.maximum(change, np.abs(np.stack([b - a + c - d, c - b + d - a],
+                                                        axis=1)) / 2)
+        slim = lengths / 2 * aspect >= lengths[:, ::-1]       # halving keeps the aspect
+        for axis in (0, 1):
+            out[(change[:, axis] > ratio * change[:, 1 - axis]) & long[:, axis] &
+                slim[:, axis]] = axis
+    for axis in (0, 1):
+        out[long[:, axis] & ~long[:, 1 - axis]] = axis
+    out[tree.corners[leaves, 3] < 0] = -1
+    return out
 
 
 CRITERIA = ("max", "rms")
@@ -436,11 +486,14 @@ DEFAULT_THRESHOLDS = {"max": 0.1, "rms": 1e-3}
 def refine(patches, method="hemicube", threshold: float | None = None, max_depth: int = 3,
            budget: int | None = None, solver: str = "auto", progress: bool = False,
            min_edge: float = 0.0, start: Hierarchy | None = None,
-           criterion: str = "max") -> Refined:
+           criterion: str = "max", anisotropic: bool = True) -> Refined:
     """The adaptive loop: solve, split the elements where the light changes more than
     ``threshold``, compute the new elements' factors only, solve again; until nothing is
-    split, ``max_depth`` levels, or ``budget`` elements (the largest changes first).
-    Elements whose longest edge is ``min_edge`` or less stay whole.
+    split, ``max_depth`` levels of four-way splits (a halving counts a half,
+    :meth:`Hierarchy.depths`), or ``budget`` elements (the largest changes first).
+    Elements no longer than ``min_edge`` along either axis (:meth:`Hierarchy.axis_lengths`)
+    stay whole, and no axis is halved once it is that short: a uniform mesh of that size
+    (:meth:`Hierarchy.until`) is finer everywhere.
 
     ``criterion`` says what "changes" means, and so which error the mesh keeps down (the
     default ``threshold`` is :data:`DEFAULT_THRESHOLDS` of it):
@@ -458,7 +511,11 @@ def refine(patches, method="hemicube", threshold: float | None = None, max_depth
 
     ``start``: the hierarchy of ``patches`` to begin from (default: each patch one element),
     such as ``Hierarchy.of(patches).until(0.5)``: a uniform floor of resolution, where the
-    light changes gently everywhere (``prosim bench adaptive`` shows what it buys)."""
+    light changes gently everywhere (``prosim bench adaptive`` shows what it buys).
+
+    ``anisotropic``: a quad across which the light changes along one direction (a shadow's
+    straight edge, a wall's falloff from a lamp) is halved across it rather than split in
+    four (:func:`split_axes`); otherwise every split makes four."""
     from .formfactors import get_method
     from .render.tonemap import KEY, auto_exposure
 
@@ -483,6 +540,7 @@ def refine(patches, method="hemicube", threshold: float | None = None, max_depth
         elements = result.elements.patches
         white = KEY / auto_exposure(elements, result.elements.radiosity)
         leaves = tree.leaves
+        direct = None
         if criterion == "max":
             change = contrast(elements, result.elements.radiosity, white)
         else:
@@ -491,18 +549,26 @@ def refine(patches, method="hemicube", threshold: float | None = None, max_depth
             direct = direct_light(tree, to_emitters, result.patches.radiosity)
             change = np.sqrt(elements.areas * local_error(
                 elements, result.elements.radiosity, white, direct) / area)
-        candidates = np.flatnonzero((change > threshold) & (tree.level[leaves] < max_depth)
-                                    & (tree.longest_edges()[leaves] > min_edge * (1 + 1e-9)))
-        if budget is not None:      # the largest changes first; a split adds 3 elements
+        # a quad halved across one axis only where its other is already min_edge or shorter
+        # (so a uniform mesh of min_edge is finer everywhere), and, if anisotropic, where
+        # the light changes along one direction
+        axes = split_axes(tree, result.elements.radiosity, white, direct, min_edge,
+                          ratio=2.0 if anisotropic else np.inf)
+        deeper = tree.depths()[leaves] + np.where(axes < 0, 1.0, 0.5)
+        candidates = np.flatnonzero((change > threshold) & (deeper <= max_depth + 1e-9)
+                                    & (tree.axis_lengths()[leaves].max(axis=1) >
+                                       min_edge * (1 + 1e-9)))
+        if budget is not None:      # the largest changes first; a split adds 3 elements or 1
             candidates = candidates[np.argsort(-change[candidates], kind="stable")]
-            candidates = candidates[:max(0, (budget - len(leaves)) // 3)]
+            added = np.cumsum(np.where(axes[candidates] < 0, 3, 1))
+            candidates = candidates[added <= max(0, budget - len(leaves))]
         split = leaves[candidates]
         rounds.append((len(leaves), len(split)))
         if progress:
             print(f"refine: {len(leaves)} elements, {len(split)} to split", flush=True)
         if not len(split):
             return Refined(tree, result, tuple(rounds), threshold, criterion)
-        finer = tree.subdivide(split)
+        finer = tree.subdivide(split, axes[candidates])
         factors = _extend(factors, tree, finer, lambda rows: element_factors(finer, method, rows))
         if back is not None:
             back = _extend(back, tree, finer,

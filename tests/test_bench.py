@@ -51,13 +51,16 @@ def test_the_adaptive_bench_runs_a_small_case_and_its_errors_fall(tmp_path, caps
     from prosim.bench.adaptive import bench_adaptive
 
     records = bench_adaptive(out=tmp_path, cases={"cube_in_cube": (0.7, 0.175)},
-                             thresholds={"max": (0.2,), "rms": (3e-3,)})
+                             thresholds={"max": (0.2,), "rms": (3e-3,),
+                                         "rms four-way": (3e-3,)})
     by_mesh = {r["mesh"]: r for r in records}
     assert set(by_mesh) == {"uniform h=0.35", "uniform h=0.7", "patches", "max t=0.2",
-                            "rms t=0.003"}
-    for mesh in ("uniform h=0.35", "max t=0.2", "rms t=0.003"):
+                            "rms t=0.003", "rms four-way t=0.003"}
+    for mesh in ("uniform h=0.35", "max t=0.2", "rms t=0.003", "rms four-way t=0.003"):
         assert by_mesh[mesh]["elements"] > by_mesh["patches"]["elements"]
         assert by_mesh[mesh]["flat rms"] < by_mesh["patches"]["flat rms"]
     printed = capsys.readouterr().out
     assert "equal error" in printed and "observed order" in printed
     assert len(list(tmp_path.glob("cube_in_cube_*_mesh.png"))) == 4
+    with pytest.raises(ValueError, match="no series.*'rms four-way'"):
+        bench_adaptive(out=tmp_path, thresholds={"rms 4": (3e-3,)})

@@ -9,7 +9,12 @@ is where the receiving elements are:
   by each criterion: ``max`` (no element differs from its neighbours by more than the
   threshold: the worst error) and ``rms`` (no element adds more than the threshold's square
   to the squared RMS: the error on the whole), never finer than the finest uniform mesh
-  (``min_edge`` = 2 ``fine``), so that the reference resolves both.
+  (``min_edge`` = 2 ``fine``), so that the reference resolves both; and ``rms four-way``,
+  ``rms`` with every split into four (``anisotropic=False``): what halving quads across
+  the change buys.
+
+Uniform meshes halve a quad that is too long one way only (:meth:`Hierarchy.until`), as
+adaptive ones may: a thin patch becomes a row of elements, not a grid of slivers.
 
 Errors are :func:`prosim.adaptive.mesh_error` at the reference's element centres, of each
 mesh's radiosity held constant over each element (``flat``: the patch radiosity) and as
@@ -38,7 +43,10 @@ from pathlib import Path
 CASES = {"angled_boxes": (1.0, 0.0625), "room": (1.25, 0.0625)}
 QUICK_CASES = {"angled_boxes": (1.0, 0.25), "room": (1.25, 0.5)}
 THRESHOLDS = {"max": (0.4, 0.2, 0.1, 0.05, 0.025),
-              "rms": (4e-3, 2e-3, 1.4e-3, 1e-3, 7e-4, 5e-4, 3.5e-4)}
+              "rms": (4e-3, 2e-3, 1.4e-3, 1e-3, 7e-4, 5e-4, 3.5e-4),
+              "rms four-way": (2e-3, 1.4e-3, 1e-3, 7e-4)}
+# each series: refine's criterion, and whether it may halve quads (four-way: what halving buys)
+SERIES = {"max": ("max", True), "rms": ("rms", True), "rms four-way": ("rms", False)}
 PICTURED = {"max": 0.1, "rms": 1.4e-3}    # the runs drawn, beside the uniform mesh nearest
 
 
@@ -47,10 +55,11 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
     """Prints the tables and writes the pictures; returns a dict per mesh measured.
 
     ``cases`` ({scene: (patch size, reference element size)}) and ``thresholds``
-    ({criterion: thresholds}; each criterion's run nearest :data:`PICTURED` is drawn) replace
-    :data:`CASES` and :data:`THRESHOLDS`: e.g. a finer reference,
-    ``cases={"room": (1.25, 0.03125)}``, and rms thresholds down to 1.2e-4 to follow it
-    (475 991 reference elements, 8.5 GB of factors; 16 minutes here at hemicube 16).
+    ({series of :data:`SERIES`: thresholds}; the run of each series in :data:`PICTURED`
+    nearest its threshold there is drawn) replace :data:`CASES` and :data:`THRESHOLDS`:
+    e.g. a finer reference, ``cases={"room": (1.25, 0.03125)}``, and rms thresholds down
+    to 1.2e-4 to follow it (476 000 reference elements, 8.5 GB of factors; 16 minutes here
+    at hemicube 16).
     """
     from .. import load_scene, make_patches
     from ..adaptive import mesh_error, refine, substructure
@@ -68,6 +77,10 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
     if cases is None:
         cases = QUICK_CASES if quick else CASES
     thresholds = THRESHOLDS if thresholds is None else thresholds
+    unknown = sorted(set(thresholds) - set(SERIES))
+    if unknown:
+        raise ValueError(f"bench_adaptive: no series {unknown}; thresholds are keyed by "
+                         f"{list(SERIES)}")
     for scene_name, (base, fine) in cases.items():
         patches = make_patches(load_scene(scene_name), max_edge=base)
         root = Hierarchy.of(patches)
@@ -116,22 +129,26 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
         patches_only = (math.inf, root, whole, seconds, *error(root, whole))
         line("patches", root, seconds, patches_only[4:])
         series = {}
-        for criterion, values in thresholds.items():
-            runs = series[criterion] = [patches_only]
+        for name, values in thresholds.items():
+            criterion, anisotropic = SERIES[name]
+            runs = series[name] = [patches_only]
             for threshold in values:
                 start = time.perf_counter()
                 refined = refine(patches, method, threshold=threshold, max_depth=64,
-                                 min_edge=2 * fine, criterion=criterion)
+                                 min_edge=2 * fine, criterion=criterion,
+                                 anisotropic=anisotropic)
                 seconds = time.perf_counter() - start
                 runs.append((threshold, refined.hierarchy, refined.result, seconds,
                              *error(refined.hierarchy, refined.result)))
-                line(f"{criterion} t={threshold:g}", refined.hierarchy, seconds, runs[-1][4:],
-                     f"  ({len(refined.rounds)} rounds)")
+                tree = refined.hierarchy
+                halved = int(((tree.children[:, 0] >= 0) & (tree.children[:, 2] < 0)).sum())
+                line(f"{name} t={threshold:g}", tree, seconds, runs[-1][4:],
+                     f"  ({len(refined.rounds)} rounds, {halved} halved)")
 
         columns = (("flat rms", 4), ("flat max", 5), ("gouraud rms", 6), ("gouraud max", 7))
         print("equal error: uniform's elements (and seconds) over adaptive's, interpolated "
               "log-log along the adaptive runs ('-': no adaptive run is as accurate)")
-        print(f"{'uniform':10s} {'criterion':10s}" +
+        print(f"{'uniform':10s} {'series':13s}" +
               "".join(f" {name:>16s}" for name, _ in columns))
         for h, tree, _, seconds, *errors in uniform:
             for criterion, runs in series.items():
@@ -140,7 +157,7 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
                     at = _at_equal_error(runs, column, errors[column - 4])
                     cells.append("-" if at is None else
                                  f"{len(tree.leaves) / at[0]:.1f}x ({seconds / at[1]:.1f}x)")
-                print(f"{'h=' + f'{h:g}':10s} {criterion:10s}" +
+                print(f"{'h=' + f'{h:g}':10s} {criterion:13s}" +
                       "".join(f" {c:>16s}" for c in cells))
             if len(tree.leaves) < 3 * patches.n:
                 print(f"{'':10s} (3x fewer than {len(tree.leaves)} elements is fewer than the "
@@ -151,6 +168,8 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
                   f"meshes); its own flat RMS error is about "
                   f"{uniform[0][4] / (2 ** order - 1):.4f}")
         for criterion, runs in series.items():
+            if criterion not in PICTURED:
+                continue
             shown = min(runs[1:], key=lambda run: abs(math.log(run[0] / PICTURED[criterion])))
             nearest = min(uniform, key=lambda u: abs(len(u[1].leaves) - len(shown[1].leaves)))
             _pictures(out, scene_name, criterion, nearest, shown)

@@ -83,12 +83,16 @@ def test_refining_splits_where_the_light_changes_and_nowhere_else():
     refined = refine(room, method, threshold=0.1, max_depth=2)
     tree = refined.hierarchy
     counts, splits = np.array(refined.rounds).T
-    assert splits[-1] == 0 and counts[-1] > room.n and tree.level.max() <= 2
-    # the elements left coarse are those across which the light hardly changes
+    assert splits[-1] == 0 and counts[-1] > room.n and tree.depths().max() <= 2
+    # the elements left whole that max_depth would let split (in four, or halved as the
+    # loop would halve them) are those across which the light hardly changes
+    from prosim.adaptive import split_axes
     final = refined.result.elements
     from prosim.render.tonemap import KEY, auto_exposure
     white = KEY / auto_exposure(final.patches, final.radiosity)
-    coarse = tree.level[tree.leaves] < 2
+    step = np.where(split_axes(tree, final.radiosity, white) < 0, 1.0, 0.5)
+    coarse = tree.depths()[tree.leaves] + step <= 2
+    assert coarse.sum() > room.n / 2
     assert contrast(final.patches, final.radiosity, white)[coarse].max() <= 0.1
     # the budget holds
     small = refine(room, method, threshold=0.01, max_depth=3, budget=600)
@@ -191,10 +195,11 @@ def test_adaptive_results_converge_to_the_uniform_reference_as_the_threshold_fal
         from prosim.render.tonemap import LUMINANCE
         owner = refined.hierarchy.locate(reference)
         whole = np.flatnonzero(np.bincount(owner) > 1)
-        assert counts[-1] < len(reference.leaves) and len(whole)
+        assert counts[-1] <= len(reference.leaves)
         assert np.all(exact[np.isin(owner, whole)] @ LUMINANCE >= white)
         # ...and those shoot as a whole, not as their children's mean: the patches' light
-        # moves by that little, everywhere (cube_in_cube: 1.4e-4 of white, RMS)
+        # moves by that little, everywhere (cube_in_cube: 1.4e-4 of white, RMS, where one
+        # element was left whole by four-way splits; halving it split it all the way)
         assert shown[0] < 3e-4 and shown[1] < 2e-3
 
 
@@ -324,3 +329,75 @@ def test_substructuring_through_a_solid_transmitting_shell():
         assert np.abs(afresh.element_back_factors).sum() > 0
         assert wall_mean(refined.result.elements) == \
             pytest.approx(wall_mean(afresh.elements), rel=1e-4)
+
+
+def test_halving_quads_conserves_area_shares_midpoints_and_halves_sheets_alike(pyramid):
+    tree = Hierarchy.of(pyramid).uniform(1)
+    leaves = tree.leaves
+    quads = leaves[tree.corners[leaves, 3] >= 0]
+    sheet = quads[pyramid.twin[tree.patch[quads]] >= 0][:3]
+    some = np.union1d(quads[::5], sheet)
+    axes = np.arange(len(some)) % 2
+    halved = tree.subdivide(some, axes)
+    # two children each (and the sheets' other sides too), halving the given axis
+    kids = halved.children[some]
+    assert np.all(kids[:, :2] >= 0) and np.all(kids[:, 2:] < 0)
+    lengths, after = tree.axis_lengths()[some], halved.axis_lengths()[kids[:, 0]]
+    pick = np.arange(len(some))
+    assert np.allclose(after[pick, axes], lengths[pick, axes] / 2)
+    assert np.all(after[pick, 1 - axes] <= lengths[pick, 1 - axes] * (1 + 1e-12))
+    elements = halved.elements()
+    patch = halved.patch[halved.leaves]
+    assert np.allclose(np.bincount(patch, weights=elements.areas, minlength=pyramid.n),
+                       pyramid.areas, rtol=1e-12)
+    sides = elements.twin >= 0
+    assert np.allclose(elements.centroids[elements.twin[sides]], elements.centroids[sides])
+    split = np.flatnonzero((halved.children[:len(tree.corners), 0] >= 0) &
+                           (tree.children[:, 0] < 0))
+    others = np.setdiff1d(split, some)                # the sheets' other sides, halved too
+    assert len(others) >= len(sheet) and np.all(halved.children[others, 2] < 0)
+    assert np.all(np.isin(tree.patch[others], pyramid.twin[tree.patch[some]]))
+    assert len(halved.leaves) == len(leaves) + len(split)
+    # splitting beside a halved node reuses its cuts' midpoints: no point of a region
+    # twice (no crack), as where every split makes four
+    def points_twice(tree):
+        leaves = tree.leaves
+        used = tree.corners[leaves] >= 0
+        region = np.broadcast_to(pyramid.region[tree.patch[leaves]][:, None], used.shape)[used]
+        index = tree.corners[leaves][used]
+        at = np.round(tree.vertices[index], 9)
+        return len(np.unique(np.column_stack([region, index]), axis=0)) - \
+            len(np.unique(np.column_stack([region, at]), axis=0))
+    assert points_twice(halved.subdivide(halved.leaves)) == 0
+    assert points_twice(Hierarchy.of(pyramid).uniform(3)) == 0
+    # consistency and location through two-child nodes
+    values = np.random.default_rng(3).uniform(0, 1, (len(halved.leaves), 3))
+    nodes, areas = halved.node_values(values), halved.areas()
+    for node in some:
+        two = halved.children[node, :2]
+        assert np.allclose(nodes[node], areas[two] @ nodes[two] / areas[two].sum())
+    finer = Hierarchy.of(pyramid).uniform(3)
+    owner = halved.locate(finer)
+    assert np.allclose(np.bincount(owner, weights=finer.elements().areas,
+                                   minlength=len(halved.leaves)), elements.areas, rtol=1e-9)
+    with pytest.raises(MeshError, match="split where"):
+        finer.locate(halved)
+    with pytest.raises(MeshError, match="axis must be"):
+        tree.subdivide(some, np.full(len(some), 2))
+    assert np.all(halved.depths()[kids[:, :2]] == 1.5)      # a halving counts one half
+
+
+def test_a_uniform_mesh_halves_what_is_too_long_one_way_only(pyramid):
+    tree = Hierarchy.of(pyramid).until(0.1)
+    leaves = tree.leaves
+    bound = tree.axis_lengths()
+    assert tree.longest_edges()[leaves].max() <= 0.1 * (1 + 1e-9)
+    assert bound[leaves].max() <= 0.1 * (1 + 1e-9)          # the bound holds the edges...
+    assert np.all(tree.longest_edges() <= bound.max(axis=1) * (1 + 1e-9))
+    split = np.flatnonzero(tree.children[:, 0] >= 0)
+    halved = split[tree.children[split, 2] < 0]
+    four = np.setdiff1d(split, halved)
+    # ...and each split was needed: halved where one axis was too long, four where both
+    assert len(halved) and np.all((bound[halved] > 0.1).sum(axis=1) == 1)
+    quads = four[tree.corners[four, 3] >= 0]
+    assert len(quads) and np.all(bound[quads] > 0.1)

@@ -103,3 +103,71 @@ def test_the_rms_criterion_spends_fewer_elements_than_uniform_for_the_same_rms()
                     criterion="rms")
     assert flat_rms(by_rms.hierarchy, by_rms.result.elements.radiosity) < uniform_rms
     assert len(by_rms.hierarchy.leaves) < len(uniform.leaves) / 1.5
+
+
+def test_split_axes_halves_across_the_one_direction_the_light_changes_along():
+    from prosim.adaptive import split_axes
+
+    patches = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
+    tree = Hierarchy.of(patches).uniform(1)
+    leaves = tree.leaves
+    elements = tree.elements()
+    x, y = elements.centroids[:, 0], elements.centroids[:, 1]
+    axes_of = tree.axis_vectors(leaves)
+    unit = axes_of / np.maximum(np.linalg.norm(axes_of, axis=2), 1e-300)[..., None]
+    # quads whose axes run along the box's (the meshing skews some near the holes)
+    quad = (tree.corners[leaves, 3] >= 0) & (np.abs(unit).max(axis=2) > 1 - 1e-9).all(axis=1)
+
+    def halved_along(axes):
+        picked = axes_of[np.flatnonzero(axes >= 0), axes[axes >= 0]]
+        return picked / np.linalg.norm(picked, axis=1)[:, None]
+
+    # light that changes along x only: halve across x wherever x lies in the plane
+    along_x = np.repeat((1 + 0.2 * x)[:, None], 3, axis=1)
+    axes = split_axes(tree, along_x, white=10.0)
+    in_plane = np.abs(elements.normals[:, 0]) < 1e-9
+    assert np.all(axes[tree.corners[leaves, 3] < 0] == -1)
+    assert quad.sum() > 200 and np.all(axes[quad & in_plane] >= 0) and np.all(axes[quad & ~in_plane] == -1)
+    assert np.allclose(np.abs(halved_along(np.where(quad, axes, -1))[:, 0]), 1)
+    # as much along y as along x: four children on the floor and ceiling (normal z)
+    diagonal = np.repeat((1 + 0.2 * (x + y))[:, None], 3, axis=1)
+    axes = split_axes(tree, diagonal, white=10.0)
+    flat = np.abs(elements.normals[:, 2]) > 0.99
+    assert np.all(axes[quad & flat] == -1)
+    # where only one axis is longer than min_edge, that one is halved, whatever the light
+    lengths = tree.axis_lengths()[leaves]
+    quads = tree.corners[leaves, 3] >= 0
+    slimmest = np.argmax(np.where(quads, lengths.max(axis=1) / lengths.min(axis=1), 0))
+    cut = np.sqrt(lengths[slimmest].prod())
+    axes = split_axes(tree, diagonal, white=10.0, min_edge=cut)
+    one = quads & ((lengths[:, 0] > cut * 1.001) != (lengths[:, 1] > cut * 1.001))
+    assert one.any() and np.all(axes[one] == np.argmax(lengths[one], axis=1))
+    # and never into children more than `aspect` times as long as wide
+    axes = split_axes(tree, along_x, white=10.0, aspect=1.0)
+    assert np.all(lengths[axes == 0, 0] / 2 >= lengths[axes == 0, 1] * (1 - 1e-9))
+
+
+def test_halving_across_the_change_spends_fewer_elements_than_four_way_splits():
+    from prosim.adaptive import mesh_error, substructure
+    from prosim.formfactors import get_method
+    from prosim.render.tonemap import KEY, auto_exposure
+
+    patches = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
+    method = get_method("hemicube", resolution=16)
+    reference = Hierarchy.of(patches).until(0.05)
+    exact = substructure(reference, method).elements.radiosity
+    white = KEY / auto_exposure(reference.elements(), exact)
+    for threshold in (2e-3, 1.4e-3):
+        runs = [refine(patches, method, threshold=threshold, max_depth=64, min_edge=0.1,
+                       criterion="rms", anisotropic=anisotropic) for anisotropic in (True, False)]
+        (halving, four), (e_halving, e_four) = (
+            [len(r.hierarchy.leaves) for r in runs],
+            [mesh_error(r.hierarchy, r.result.elements.radiosity, reference, exact, "flat",
+                        white)[0] for r in runs])
+        # cube_in_cube: 718 elements against 848 at 2e-3, 950 against 1184 at 1.4e-3
+        assert halving < 0.9 * four and e_halving <= 1.01 * e_four
+        tree = runs[0].hierarchy
+        assert np.any((tree.children[:, 0] >= 0) & (tree.children[:, 2] < 0))
+        assert not np.any((runs[1].hierarchy.children[:, 0] >= 0) &
+                          (runs[1].hierarchy.children[:, 2] < 0) &
+                          (runs[1].hierarchy.axis_lengths() > 0.1 * 1.001).all(axis=1))
