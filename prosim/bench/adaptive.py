@@ -40,11 +40,11 @@ import time
 from pathlib import Path
 
 # scene: (patch size of the coarse mesh, reference element size); quick: a coarser reference
-CASES = {"angled_boxes": (1.0, 0.0625), "room": (1.25, 0.0625)}
+CASES = {"angled_boxes": (1.0, 0.0625), "room": (1.25, 0.03125)}
 QUICK_CASES = {"angled_boxes": (1.0, 0.25), "room": (1.25, 0.5)}
 THRESHOLDS = {"max": (0.4, 0.2, 0.1, 0.05, 0.025),
-              "rms": (4e-3, 2e-3, 1.4e-3, 1e-3, 7e-4, 5e-4, 3.5e-4),
-              "rms four-way": (2e-3, 1.4e-3, 1e-3, 7e-4)}
+              "rms": (4e-3, 2e-3, 1.4e-3, 1e-3, 7e-4, 5e-4, 3.5e-4, 2.5e-4, 1.7e-4, 1.2e-4),
+              "rms four-way": (1.4e-3, 1e-3, 7e-4, 3.5e-4, 2.5e-4, 1.7e-4)}
 # each series: refine's criterion, and whether it may halve quads (four-way: what halving buys)
 SERIES = {"max": ("max", True), "rms": ("rms", True), "rms four-way": ("rms", False)}
 PICTURED = {"max": 0.1, "rms": 1.4e-3}    # the runs drawn, beside the uniform mesh nearest
@@ -93,14 +93,14 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
 
         white = KEY / auto_exposure(reference_tree.elements(), reference)
 
-        def error(tree, result):
+        def error(tree, elements):
             """flat RMS, max, Gouraud RMS, max (clipped at white), flat RMS unclipped"""
-            b = result.elements.radiosity
+            b = elements.radiosity
             return (*mesh_error(tree, b, reference_tree, reference, "flat", white),
                     *mesh_error(tree, b, reference_tree, reference, "gouraud", white),
                     mesh_error(tree, b, reference_tree, reference, "flat")[0])
 
-        print(f"{'mesh':18s} {'elements':>9s} {'seconds':>8s} {'flat rms':>9s} {'max':>7s} "
+        print(f"{'mesh':24s} {'elements':>9s} {'seconds':>8s} {'flat rms':>9s} {'max':>7s} "
               f"{'gouraud rms':>11s} {'max':>7s} {'unclipped rms':>13s}")
 
         def line(label, tree, seconds, errors, extra=""):
@@ -108,7 +108,7 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
                             "seconds": seconds, **dict(zip(
                                 ("flat rms", "flat max", "gouraud rms", "gouraud max",
                                  "unclipped flat rms"), errors))})
-            print(f"{label:18s} {len(tree.leaves):9d} {seconds:8.2f} {errors[0]:9.4f} "
+            print(f"{label:24s} {len(tree.leaves):9d} {seconds:8.2f} {errors[0]:9.4f} "
                   f"{errors[1]:7.3f} {errors[2]:11.4f} {errors[3]:7.3f} {errors[4]:13.4f}"
                   f"{extra}", flush=True)
 
@@ -117,14 +117,14 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
         while h < 2 * base:
             start = time.perf_counter()
             tree = root.until(h)
-            result = substructure(tree, method)
+            result = substructure(tree, method).elements    # not its (m, n) factors
             seconds = time.perf_counter() - start
             uniform.append((h, tree, result, seconds, *error(tree, result)))
             line(f"uniform h={h:g}", tree, seconds, uniform[-1][4:])
             h *= 2
         # every adaptive series begins where refine does: each patch one element
         start = time.perf_counter()
-        whole = substructure(root, method)
+        whole = substructure(root, method).elements
         seconds = time.perf_counter() - start
         patches_only = (math.inf, root, whole, seconds, *error(root, whole))
         line("patches", root, seconds, patches_only[4:])
@@ -138,8 +138,8 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
                                  min_edge=2 * fine, criterion=criterion,
                                  anisotropic=anisotropic)
                 seconds = time.perf_counter() - start
-                runs.append((threshold, refined.hierarchy, refined.result, seconds,
-                             *error(refined.hierarchy, refined.result)))
+                runs.append((threshold, refined.hierarchy, refined.result.elements, seconds,
+                             *error(refined.hierarchy, refined.result.elements)))
                 tree = refined.hierarchy
                 halved = int(((tree.children[:, 0] >= 0) & (tree.children[:, 2] < 0)).sum())
                 line(f"{name} t={threshold:g}", tree, seconds, runs[-1][4:],
@@ -200,5 +200,5 @@ def _pictures(out, scene_name, criterion, uniform, adaptive):
 
     for label, run in (("uniform", uniform), ("adaptive", adaptive)):
         path = out / f"{scene_name}_{criterion}_{label}_mesh.png"
-        render(run[2].elements, filename=path, wireframe=True, size=(1024, 768))
+        render(run[2], filename=path, wireframe=True, size=(1024, 768))
         print(f"  {path}: {len(run[1].leaves)} elements")

@@ -5,9 +5,9 @@ whose nodes split into four children: a quad at its edge midpoints and centre (b
 the children are planar quads of the same plane), a triangle at its edge midpoints. A quad
 may instead be halved across one of its two axes, into two children (where the light
 changes along one direction only, as across a straight shadow edge, that halves the error
-for one element more, not three). The leaves are the elements. Neighbouring nodes that split share the midpoint of their common
-edge; where only one of them splits, its midpoint is a T-vertex on the other's edge (shading
-must take care there).
+for one element more, not three). The leaves are the elements. Neighbouring nodes that
+split share the midpoint of their common edge; where only one of them splits, its midpoint
+is a T-vertex on the other's edge (shading must take care there).
 
 The two sides of a sheet (``Patches.twin``) are split together, so every element of one
 side has a twin element on the other.

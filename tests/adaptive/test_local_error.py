@@ -127,7 +127,8 @@ def test_split_axes_halves_across_the_one_direction_the_light_changes_along():
     axes = split_axes(tree, along_x, white=10.0)
     in_plane = np.abs(elements.normals[:, 0]) < 1e-9
     assert np.all(axes[tree.corners[leaves, 3] < 0] == -1)
-    assert quad.sum() > 200 and np.all(axes[quad & in_plane] >= 0) and np.all(axes[quad & ~in_plane] == -1)
+    assert quad.sum() > 200 and np.all(axes[quad & in_plane] >= 0)
+    assert np.all(axes[quad & ~in_plane] == -1)
     assert np.allclose(np.abs(halved_along(np.where(quad, axes, -1))[:, 0]), 1)
     # as much along y as along x: four children on the floor and ceiling (normal z)
     diagonal = np.repeat((1 + 0.2 * (x + y))[:, None], 3, axis=1)
