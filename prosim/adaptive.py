@@ -442,9 +442,12 @@ def _gradients(elements, luminance):
     return gradient, np.bincount(a, minlength=elements.n) == 0
 
 
+HALVING_RATIO = 2.0     # halve where the light changes this many times more along one axis
+
+
 def split_axes(tree: Hierarchy, radiosity: np.ndarray, white: float,
                direct: np.ndarray | None = None, min_edge: float = 0.0,
-               ratio: float = 2.0, aspect: float = 8.0) -> np.ndarray:
+               ratio: float = HALVING_RATIO, aspect: float = 8.0) -> np.ndarray:
     """(m,) int: how to split each element (leaf) of ``tree``, as
     :meth:`Hierarchy.subdivide` takes it: -1 into four, 0 or 1 halved across that axis.
 
@@ -553,7 +556,7 @@ def refine(patches, method="hemicube", threshold: float | None = None, max_depth
         # (so a uniform mesh of min_edge is finer everywhere), and, if anisotropic, where
         # the light changes along one direction
         axes = split_axes(tree, result.elements.radiosity, white, direct, min_edge,
-                          ratio=2.0 if anisotropic else np.inf)
+                          ratio=HALVING_RATIO if anisotropic else np.inf)
         deeper = tree.depths()[leaves] + np.where(axes < 0, 1.0, 0.5)
         candidates = np.flatnonzero((change > threshold) & (deeper <= max_depth + 1e-9)
                                     & (tree.axis_lengths()[leaves].max(axis=1) >

@@ -16,6 +16,14 @@ is where the receiving elements are:
 Uniform meshes halve a quad that is too long one way only (:meth:`Hierarchy.until`), as
 adaptive ones may: a thin patch becomes a row of elements, not a grid of slivers.
 
+Read the comparison at uniform h = 4 ``fine``, the finest uniform mesh coarser than the
+adaptive meshes' ``min_edge`` (at 2 ``fine`` they can only coarsen it). ``room``'s
+reference is twice as fine as ``angled_boxes``' (edge 0.03125: 441 549 elements, 7.9 GB
+of factors, most of the bench's hour): its 2 225 patches, 1 860 of them facets of the
+furniture and lamps, are elements of every mesh, and at h = 0.25 they are most of a
+third of the uniform mesh; at h = 0.125 the light on the surfaces is what the meshes
+differ in.
+
 Errors are :func:`prosim.adaptive.mesh_error` at the reference's element centres, of each
 mesh's radiosity held constant over each element (``flat``: the patch radiosity) and as
 Gouraud shading shows it (``gouraud``), RMS (area-weighted) and max of the luminance
@@ -57,9 +65,8 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
     ``cases`` ({scene: (patch size, reference element size)}) and ``thresholds``
     ({series of :data:`SERIES`: thresholds}; the run of each series in :data:`PICTURED`
     nearest its threshold there is drawn) replace :data:`CASES` and :data:`THRESHOLDS`:
-    e.g. a finer reference, ``cases={"room": (1.25, 0.03125)}``, and rms thresholds down
-    to 1.2e-4 to follow it (476 000 reference elements, 8.5 GB of factors; 16 minutes here
-    at hemicube 16).
+    e.g. ``cases={"room": (1.25, 0.0625)}``, a reference a quarter the size (110 800
+    elements; read it at h = 0.25), and ``thresholds={"rms": (1e-3, 7e-4)}``.
     """
     from .. import load_scene, make_patches
     from ..adaptive import mesh_error, refine, substructure
