@@ -124,9 +124,9 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
         while h < 2 * base:
             start = time.perf_counter()
             tree = root.until(h)
-            result = substructure(tree, method).elements    # not its (m, n) factors
+            solved = substructure(tree, method).elements    # not its (m, n) factors
             seconds = time.perf_counter() - start
-            uniform.append((h, tree, result, seconds, *error(tree, result)))
+            uniform.append((h, tree, solved, seconds, *error(tree, solved)))
             line(f"uniform h={h:g}", tree, seconds, uniform[-1][4:])
             h *= 2
         # every adaptive series begins where refine does: each patch one element
@@ -158,13 +158,13 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
         print(f"{'uniform':10s} {'series':13s}" +
               "".join(f" {name:>16s}" for name, _ in columns))
         for h, tree, _, seconds, *errors in uniform:
-            for criterion, runs in series.items():
+            for name, runs in series.items():
                 cells = []
                 for _, column in columns:
                     at = _at_equal_error(runs, column, errors[column - 4])
                     cells.append("-" if at is None else
                                  f"{len(tree.leaves) / at[0]:.1f}x ({seconds / at[1]:.1f}x)")
-                print(f"{'h=' + f'{h:g}':10s} {criterion:13s}" +
+                print(f"{'h=' + f'{h:g}':10s} {name:13s}" +
                       "".join(f" {c:>16s}" for c in cells))
             if len(tree.leaves) < 3 * patches.n:
                 print(f"{'':10s} (3x fewer than {len(tree.leaves)} elements is fewer than the "
@@ -174,12 +174,14 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
             print(f"reference: observed order p = {order:.2f} (flat RMS, the two finest uniform "
                   f"meshes); its own flat RMS error is about "
                   f"{uniform[0][4] / (2 ** order - 1):.4f}")
-        for criterion, runs in series.items():
-            if criterion not in PICTURED:
+        print(f"read it at h={4 * fine:g}: the finest uniform mesh coarser than the adaptive "
+              f"meshes' smallest elements (min_edge {2 * fine:g})")
+        for name, runs in series.items():
+            if name not in PICTURED:
                 continue
-            shown = min(runs[1:], key=lambda run: abs(math.log(run[0] / PICTURED[criterion])))
+            shown = min(runs[1:], key=lambda run: abs(math.log(run[0] / PICTURED[name])))
             nearest = min(uniform, key=lambda u: abs(len(u[1].leaves) - len(shown[1].leaves)))
-            _pictures(out, scene_name, criterion, nearest, shown)
+            _pictures(out, scene_name, name, nearest, shown)
     return records
 
 
