@@ -447,7 +447,8 @@ HALVING_RATIO = 2.0     # halve where the light changes this many times more alo
 
 def split_axes(tree: Hierarchy, radiosity: np.ndarray, white: float,
                direct: np.ndarray | None = None, min_edge: float = 0.0,
-               ratio: float = HALVING_RATIO, aspect: float = 8.0) -> np.ndarray:
+               ratio: float = HALVING_RATIO, aspect: float = 8.0,
+               elements=None) -> np.ndarray:
     """(m,) int: how to split each element (leaf) of ``tree``, as
     :meth:`Hierarchy.subdivide` takes it: -1 into four, 0 or 1 halved across that axis.
 
@@ -457,7 +458,8 @@ def split_axes(tree: Hierarchy, radiosity: np.ndarray, white: float,
     (``direct``, (m, 5) from :func:`direct_light`) where that changes more. Halving then
     removes most of the change for one element more, where four children would take
     three. A quad is also halved when only one of its axes is longer than ``min_edge``,
-    and never into children more than ``aspect`` times as long as wide."""
+    and never into children more than ``aspect`` times as long as wide. ``elements``:
+    ``tree.elements()``, where the caller has it already."""
     from .render.tonemap import LUMINANCE
 
     leaves = tree.leaves
@@ -466,7 +468,8 @@ def split_axes(tree: Hierarchy, radiosity: np.ndarray, white: float,
     out = np.full(len(leaves), -1)
     if np.isfinite(ratio):                 # ratio = inf: min_edge's rule alone
         own = np.asarray(radiosity) @ LUMINANCE
-        gradient, _ = _gradients(tree.elements(), np.minimum(own, white))
+        elements = tree.elements() if elements is None else elements
+        gradient, _ = _gradients(elements, np.minimum(own, white))
         change = np.abs(np.einsum("mkx,mx->mk", tree.axis_vectors(leaves), gradient))
         if direct is not None:
             a, b, c, d = _shown_at_corners(own, white, direct).T
@@ -556,7 +559,7 @@ def refine(patches, method="hemicube", threshold: float | None = None, max_depth
         # (so a uniform mesh of min_edge is finer everywhere), and, if anisotropic, where
         # the light changes along one direction
         axes = split_axes(tree, result.elements.radiosity, white, direct, min_edge,
-                          ratio=HALVING_RATIO if anisotropic else np.inf)
+                          ratio=HALVING_RATIO if anisotropic else np.inf, elements=elements)
         deeper = tree.depths()[leaves] + np.where(axes < 0, 1.0, 0.5)
         candidates = np.flatnonzero((change > threshold) & (deeper <= max_depth + 1e-9)
                                     & (tree.axis_lengths()[leaves].max(axis=1) >
