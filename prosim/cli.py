@@ -3,8 +3,21 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
+import numpy as np
+
+from . import bench
+from .compare import compare
+from .design.command import design
 from .errors import ProsimError
+from .formfactors import form_factors, get_method
+from .lessons import execute, lessons, write_student_copies
+from .patches import make_patches
+from .render.preview import preview
+from .report import scene_summary
+from .run import run
+from .scene.loader import available_scenes, describe, load_scene
 
 
 def _params(pairs):
@@ -27,36 +40,27 @@ def _params(pairs):
 
 
 def cmd_scenes(args):
-    from .scene.loader import available_scenes, describe
     for name, path in available_scenes().items():
         print(f"{name:18s} {describe(path)}")
 
 
 def _load(args):
-    from . import load_scene, make_patches
     scene = load_scene(args.scene, **_params(args.param))
     return scene, make_patches(scene, max_edge=args.patch_size)
 
 
 def cmd_info(args):
-    from .report import scene_summary
     scene, patches = _load(args)
     print(scene_summary(scene, patches))
 
 
 def cmd_preview(args):
-    from .render.preview import preview
     scene, patches = _load(args)
     preview(patches, scene.camera, args.output, size=(args.width, args.height))
     print(f"wrote {args.output} ({patches.n} patches)")
 
 
 def cmd_formfactors(args):
-    from pathlib import Path
-
-    import numpy as np
-
-    from .formfactors import form_factors
     out = Path(args.output)
     if out.exists() and not args.force:
         raise ProsimError(f"{out} exists; give another -o or --force to overwrite it")
@@ -71,7 +75,6 @@ def cmd_formfactors(args):
     if F.back is not None:
         rows = int(np.count_nonzero(F.back.any(axis=1)))
         print(f"  transmission (back) factors for {rows} transmitting patches")
-    from .formfactors import get_method
     if not get_method(args.method, **_params(args.knob)).handles_occlusion:
         print(f"  ({F.method} ignores occlusion: where something blocks the view, rows sum "
               "to more than 1)")
@@ -79,7 +82,6 @@ def cmd_formfactors(args):
 
 
 def cmd_run(args):
-    from .run import run
     if (args.budget is not None or args.accuracy is not None) and (args.method or args.knob):
         raise ProsimError("--budget and --accuracy choose the method and its knobs: give them "
                           "without --method and -k")
@@ -93,13 +95,11 @@ def cmd_run(args):
 
 
 def cmd_compare(args):
-    from .compare import compare
     compare(args.scene, args.out, patch_size=args.patch_size, params=_params(args.param),
             quick=args.quick or None, force=args.force)
 
 
 def cmd_design(args):
-    from .design.command import design
     design(args.scene, args.out, parts=args.part, at_least=args.at_least,
            uniform=args.uniformity, vary=args.vary, lighten=args.lighten,
            algorithms=args.algorithm or ("SLSQP", "COBYLA"), resolution=args.resolution,
@@ -107,7 +107,6 @@ def cmd_design(args):
 
 
 def cmd_lessons(args):
-    from .lessons import execute, lessons, write_student_copies
     if args.action == "copies":
         for path in write_student_copies(args.out, force=args.force):
             print(f"wrote {path}")
@@ -118,8 +117,7 @@ def cmd_lessons(args):
 
 
 def cmd_bench(args):
-    from .bench import run
-    run(args.what, quick=args.quick, out=args.out, force=args.force)
+    bench.run(args.what, quick=args.quick, out=args.out, force=args.force)
 
 
 def main(argv=None):

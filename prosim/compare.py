@@ -2,11 +2,11 @@
 
 Two sweeps on one scene's patches, each against a reference:
 
-- **form factors**: every registered method at each of its knob settings (``SETTINGS``), its
-  matrix solved exactly (``direct`` up to ``DIRECT_LIMIT`` patches, else to a residual of
-  1e-10, which adds nothing visible). Time: the matrix's seconds. Error: of the radiosity,
-  against the reference solution.
-- **solvers**: every solver at each tolerance of ``TOLERANCES``, on the default method's
+- **form factors**: every registered method at each of its knob settings (its
+  ``compare_settings``: :func:`form_factor_settings`), its matrix solved exactly (``direct``
+  up to ``DIRECT_LIMIT`` patches, else to a residual of 1e-10, which adds nothing visible).
+  Time: the matrix's seconds. Error: of the radiosity, against the reference solution.
+- **solvers**: every solver at each of its ``compare_tolerances``, on the default method's
   matrix. Time: the solve's seconds (after a first solve that compiles the jax kernels).
   Error: against ``direct`` on the same matrix (the solver's own error); for shooting on a
   matrix that is not reciprocal, against ``direct`` on the system shooting solves.
@@ -31,28 +31,27 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ProsimError
+from .formfactors import METHODS, form_factors, get_method
+from .patches import make_patches
+from .photometry import luminance_error
+from .quick import quick as quick_mode
+from .records import FormFactors
+from .render.plots import pyplot
+from .report import to_json
+from .scene.loader import load_scene
+from .solvers import SOLVERS, SolverError, choose, exact_solution, solve
+from .solvers.base import make_problem
 
-# knob settings per method: the defaults among them (marked), cheaper and dearer ones
-SETTINGS = {
-    "analytic": [{}],
-    "nishita": [{"order": 2}, {"order": 3}],
-    "hemicube": [{"resolution": 16}, {"resolution": 32}, {"resolution": 64},
-                 {"resolution": 128}, {"resolution": 64, "sample_order": 2}],
-    "hybrid": [{"resolution": 32}, {"resolution": 64}, {"resolution": 64, "switch_ratio": 1.0},
-               {"resolution": 64, "switch_ratio": 4.0}],
-    "nusselt": [{"points": 1, "rays": 1024}, {"points": 4, "rays": 256},
-                {"points": 4, "rays": 1024}, {"points": 4, "rays": 4096}],
-    "raycast": [{"samples": 4}, {"samples": 16}, {"samples": 64}],
-}
-QUICK_SETTINGS = {
-    "analytic": [{}], "nishita": [{"order": 2}],
-    "hemicube": [{"resolution": 8}, {"resolution": 16}, {"resolution": 32}],
-    "hybrid": [{"resolution": 16}], "nusselt": [{"points": 1, "rays": 256}],
-    "raycast": [{"samples": 4}],
-}
-TOLERANCES = (1e-2, 1e-3, 1e-4, 1e-6, 1e-8)
+
+def form_factor_settings(quick: bool = False) -> list[tuple[str, dict]]:
+    """(method, knobs) the form-factor sweep measures, in order: every registered method at
+    each of its ``compare_settings`` (``compare_quick_settings`` when ``quick``)."""
+    return [(name, dict(knobs)) for name, cls in METHODS.items()
+            for knobs in (cls.compare_quick_settings if quick else cls.compare_settings)]
+
+
 REFERENCE_SAMPLES, QUICK_REFERENCE_SAMPLES = 64, 16
-EXACT_SOLVE_TOL = 1e-10
+WARM_UP_TOL = 1e-3      # a first solve to this, untimed, compiles a solver's jax kernels
 
 
 @dataclasses.dataclass(frozen=True)
@@ -75,24 +74,6 @@ class Trial:
     @property
     def label(self) -> str:
         return f"{self.name} {', '.join(f'{k}={v}' for k, v in self.knobs.items())}".strip()
-
-
-def luminance_error(radiosity: np.ndarray, reference) -> tuple[float, float, float]:
-    """(area-weighted RMS, max, RMS as pictured) over the patches of |L - L_ref| / L_white
-    (as pictured: both clipped at the picture's white first).
-
-    Parameters
-    ----------
-    radiosity : (n, 3) float
-        On the reference's patches.
-    reference : Solution
-    """
-    from .render.plots import luminance_errors
-
-    areas = reference.patches.areas
-    rms = lambda e: float(np.sqrt(areas @ e ** 2 / areas.sum()))
-    errors = luminance_errors(radiosity, reference)
-    return rms(errors), float(errors.max()), rms(luminance_errors(radiosity, reference, True))
 
 
 def pareto_front(seconds: np.ndarray, errors: np.ndarray) -> np.ndarray:
@@ -128,10 +109,6 @@ def compare(scene_name, out=None, patch_size: float | None = None, params=None,
         ``trials`` (list of Trial), ``reference`` (its description and own error),
         ``patches`` (count), ``files`` (name -> Path).
     """
-    from . import load_scene, make_patches
-    from .bench import to_json
-    from .formfactors.base import quick as quick_mode
-
     quick = quick_mode() if quick is None else quick
     stem = Path(str(scene_name)).stem
     out = Path(out) if out is not None else Path("prosim-out") / f"compare-{stem}"
@@ -145,7 +122,7 @@ def compare(scene_name, out=None, patch_size: float | None = None, params=None,
     patches = make_patches(scene, max_edge=patch_size)
     say(f"compare {scene.name}: {patches.n} patches", flush=True)
     reference, own_error, about = _reference(patches, quick, say)
-    trials = _form_factor_sweep(patches, reference, QUICK_SETTINGS if quick else SETTINGS, say)
+    trials = _form_factor_sweep(patches, reference, form_factor_settings(quick), say)
     solver_trials, footnote = _solver_sweep(patches, say)
     trials = _with_fronts(trials + solver_trials)
     out.mkdir(parents=True, exist_ok=True)
@@ -161,22 +138,9 @@ def compare(scene_name, out=None, patch_size: float | None = None, params=None,
             "files": files}
 
 
-def exact_solution(patches, F):
-    """The solution of F's system to rounding: LU up to DIRECT_LIMIT patches, above it
-    conjugate gradients to a residual of EXACT_SOLVE_TOL (LU's n^3 would dominate)."""
-    from .solvers import DIRECT_LIMIT, solve
-
-    if patches.n <= DIRECT_LIMIT:
-        return solve(patches, F, "direct")
-    return solve(patches, F, "cg", tol=EXACT_SOLVE_TOL, max_steps=100_000)
-
-
 def _reference(patches, quick, say):
     """The reference solution (raycast, two seeds averaged), its own RMS error estimate, and
     its description."""
-    from .formfactors import form_factors
-    from .records import FormFactors
-
     samples = QUICK_REFERENCE_SAMPLES if quick else REFERENCE_SAMPLES
     start = time.perf_counter()
     a, b = (form_factors(patches, "raycast", samples=samples, seed=seed) for seed in (101, 102))
@@ -193,38 +157,30 @@ def _reference(patches, quick, say):
 
 
 def _form_factor_sweep(patches, reference, settings, say):
-    from .formfactors import METHODS, form_factors, get_method
-
     say(f"{'form factors':40s} {'seconds':>8s} {'RMS':>9s} {'max':>9s} {'pictured':>9s}",
         flush=True)
     trials = []
-    for name in METHODS:
+    for name, knobs in settings:
         default = get_method(name)
-        for knobs in settings.get(name, [{}]):
-            start = time.perf_counter()
-            F = form_factors(patches, name, **knobs)
-            seconds = time.perf_counter() - start
-            note = "" if default.handles_occlusion else "ignores occlusion"
-            try:
-                errors = luminance_error(exact_solution(patches, F).radiosity, reference)
-            except ProsimError as exc:   # ignoring occlusion, rows may sum past 1 / rho
-                errors = (float("nan"),) * 3
-                note = f"no solution: {exc}"
-            rms, largest, _ = errors
-            trial = Trial("form factors", name, dict(knobs), seconds, *errors,
-                          get_method(name, **knobs) == default, note)
-            trials.append(trial)
-            say(f"{trial.label:40s} {seconds:8.2f} {rms:9.2e} {largest:9.2e} "
-                f"{trial.pictured:9.2e} {note}", flush=True)
+        start = time.perf_counter()
+        F = form_factors(patches, name, **knobs)
+        seconds = time.perf_counter() - start
+        note = "" if default.handles_occlusion else "ignores occlusion"
+        try:
+            errors = luminance_error(exact_solution(patches, F).radiosity, reference)
+        except ProsimError as exc:   # ignoring occlusion, rows may sum past 1 / rho
+            errors = (float("nan"),) * 3
+            note = f"no solution: {exc}"
+        rms, largest, _ = errors
+        trial = Trial("form factors", name, dict(knobs), seconds, *errors,
+                      get_method(name, **knobs) == default, note)
+        trials.append(trial)
+        say(f"{trial.label:40s} {seconds:8.2f} {rms:9.2e} {largest:9.2e} "
+            f"{trial.pictured:9.2e} {note}", flush=True)
     return trials
 
 
 def _solver_sweep(patches, say):
-    from .formfactors import form_factors
-    from .records import FormFactors
-    from .solvers import SOLVERS, SolverError, choose, solve
-    from .solvers.base import make_problem
-
     F = form_factors(patches)
     exact = solve(patches, F, "direct")
     # shooting sends B_i A_i F_ij to patch j, as if F_ji = A_i F_ij / A_j: where F is not
@@ -245,9 +201,9 @@ def _solver_sweep(patches, say):
     say(footnote, flush=True)
     trials = []
     for name in SOLVERS:
-        tolerances = (None,) if name == "direct" else TOLERANCES
+        tolerances = SOLVERS[name].compare_tolerances
         if name != "direct":     # compile its jax kernels first (a few steps; not counted)
-            solve(patches, F, name, tol=TOLERANCES[1], max_steps=10_000_000)
+            solve(patches, F, name, tol=WARM_UP_TOL, max_steps=10_000_000)
         for tol in tolerances:
             knobs = {} if tol is None else {"tol": tol}
             start = time.perf_counter()
@@ -302,9 +258,7 @@ def _table(scene, n, about, own_error, trials, footnote="") -> str:
 
 
 def _plot(trials, own_error, title, filename):
-    from .render.plots import _pyplot
-
-    plt = _pyplot()
+    plt = pyplot()
     figure, panels = plt.subplots(1, 2, figsize=(11, 4.4), dpi=100)
     for axes, sweep in zip(panels, ("form factors", "solvers")):
         group = [t for t in trials if t.sweep == sweep and np.isfinite(t.rms)]

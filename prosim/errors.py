@@ -21,5 +21,14 @@ class MeshError(ProsimError, ValueError):
     """Patches cannot be made: degenerate polygons, an open patch mesh, bad parameters."""
 
 
+class FormFactorError(ProsimError):
+    """A form-factor method was asked for something it cannot do, or form factors are
+    malformed (a matrix of the wrong shape)."""
+
+
+class SolverError(ProsimError):
+    """A solver cannot solve the problem it was given."""
+
+
 class MemoryShortError(ProsimError, MemoryError):
     """What a step would allocate cannot fit in the machine's memory and swap."""

@@ -1,8 +1,14 @@
-"""Memory figures of this process (Linux /proc): what it holds now, and its peak since a reset.
+"""Memory figures of this process (Linux /proc): what it holds now, and its peak since a reset;
+and :func:`in_fresh_process`, to measure a peak of its own.
 
 Used by ``prosim run`` (memory per stage) and the benchmarks. Elsewhere the figures are None.
 """
 from __future__ import annotations
+
+import multiprocessing
+import os
+
+from .errors import MemoryShortError
 
 
 def _status(field: str) -> int | None:
@@ -67,8 +73,6 @@ def check_room(nbytes: int, what: str, instead: str, free_bytes: int | None = No
 
     import psutil
 
-    from .errors import MemoryShortError
-
     free_bytes = available() if free_bytes is None else free_bytes
     ceiling = psutil.virtual_memory().total + psutil.swap_memory().total
     figures = (f"{what} needs {nbytes / 2 ** 30:.2f} GiB; {free_bytes / 2 ** 30:.2f} GiB is "
@@ -77,3 +81,17 @@ def check_room(nbytes: int, what: str, instead: str, free_bytes: int | None = No
         raise MemoryShortError(f"{figures}. {instead}")
     if nbytes > 0.8 * free_bytes:
         warnings.warn(f"{figures}: it may not fit. {instead}", ResourceWarning, stacklevel=3)
+
+
+def in_fresh_process(target, *args):
+    """``target(*args)`` in a fresh process, so that its memory peak is its own; returns what
+    the target returns. Its C allocator hands every large block back to the system when it is
+    freed (a fixed mmap threshold of 4 MiB: n x n matrices above it, the (n, 3) temporaries
+    of a step below), so the peak is live memory."""
+    os.environ.setdefault("MALLOC_MMAP_THRESHOLD_", str(1 << 22))
+    pool = multiprocessing.get_context("spawn").Pool(1)
+    try:
+        return pool.apply(target, args)
+    finally:
+        pool.close()     # and join: leaving it to terminate() leaks its semaphores
+        pool.join()

@@ -1,4 +1,5 @@
-"""The records that flow between stages: Camera, Scene, Patches (frozen, arrays read-only).
+"""The records that flow between stages: Camera, Scene, Patches, FormFactors, Solution
+(frozen, arrays read-only).
 
 Shapes follow trimesh's docstring style: ``vertices : (v, 3) float``.
 """
@@ -10,7 +11,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .errors import MaterialError, MeshError, SceneError
+from . import geometry
+from .errors import FormFactorError, MaterialError, MeshError, SceneError
 from .materials import Material
 
 
@@ -204,7 +206,7 @@ class Patches:
         vertices = np.asarray(vertices, dtype=float)
         corners = np.asarray(corners, dtype=np.int64)
         n = len(corners)
-        normals, areas, centroids = polygon_geometry(vertices, corners)
+        normals, areas, centroids = geometry.polygon_geometry(vertices, corners)
         bad = np.flatnonzero(areas <= 1e-14 * max(1.0, np.ptp(vertices, axis=0).max()) ** 2)
         if bad.size:
             i = int(bad[0])
@@ -247,26 +249,12 @@ class Patches:
             material_index.append(unique.index(m))
         points, corners = [], []
         for i, polygon in enumerate(polygons):
-            p = np.asarray(polygon, dtype=float)
-            if p.ndim != 2 or p.shape[1] != 3 or len(p) not in (3, 4):
-                raise MeshError(f"polygon {i} has shape {p.shape}; give a (3, 3) triangle or "
-                                "(4, 3) quad (split larger polygons first)")
-            if not np.all(np.isfinite(p)):
-                raise MeshError(f"polygon {i} has non-finite coordinates {p.tolist()}")
-            if len(p) == 4:
-                centre = p.mean(axis=0)
-                normal = np.cross(p[2] - p[0], p[3] - p[1])
-                size = np.ptp(p, axis=0).max()
-                if np.linalg.norm(normal) > 0:
-                    off = np.abs((p - centre) @ (normal / np.linalg.norm(normal))).max()
-                    if off > planarity_tolerance * size:
-                        raise MeshError(f"polygon {i} is not planar: a corner is {off:.3g} off "
-                                        "its plane; split it into two triangles")
+            p = geometry.check_polygon(i, polygon, planarity_tolerance)
             start = sum(len(q) for q in points)
             points.append(p)
             corners.append(list(range(start, start + len(p))) + [-1] * (4 - len(p)))
         allpoints = np.concatenate(points)
-        vertices, inverse = merge_close_points(allpoints)
+        vertices, inverse = geometry.merge_close_points(allpoints)
         corners = np.array(corners)
         corners = np.where(corners >= 0, inverse[np.maximum(corners, 0)], -1)
         return cls.from_corners(vertices, corners, material_index, unique, name=name)
@@ -323,7 +311,7 @@ class Patches:
 
     def edges(self) -> np.ndarray:
         """(e, 2) int: every directed patch edge (a, b), in patch order."""
-        return corner_edges(self.corners)[self.corners >= 0]
+        return geometry.polygon_edges(self.corners)
 
     def vertex_patches(self) -> tuple[np.ndarray, np.ndarray]:
         """Vertex-to-patch adjacency in CSR form.
@@ -334,27 +322,13 @@ class Patches:
         patches : (offsets[-1],) int
             ``patches[offsets[k]:offsets[k + 1]]`` are the patches that use vertex k.
         """
-        patch_of = np.repeat(np.arange(self.n), 4)
-        flat = self.corners.ravel()
-        keep = flat >= 0
-        flat, patch_of = flat[keep], patch_of[keep]
-        order = np.argsort(flat, kind="stable")
-        counts = np.bincount(flat, minlength=len(self.vertices))
-        offsets = np.concatenate([[0], np.cumsum(counts)])
-        return offsets, patch_of[order]
+        return geometry.vertex_polygons(self.corners, len(self.vertices))
 
     def open_edges(self) -> np.ndarray:
         """(k, 2) int: edges not matched by exactly one opposite edge of another patch.
 
         Sides of sheets (``twin >= 0``) are left out: a sheet is closed by its other side."""
-        edges = self.edges()[np.repeat(self.twin < 0, np.where(self.is_quad, 4, 3))]
-        key = np.sort(edges, axis=1)
-        uniq, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-        inverse = inverse.ravel()
-        forward = np.zeros(len(uniq), int)
-        np.add.at(forward, inverse, (edges[:, 0] < edges[:, 1]).astype(int))
-        ok = (counts == 2) & (forward == 1)
-        return uniq[~ok]
+        return geometry.open_edges(self.corners, include=self.twin < 0)
 
     def check_closed(self) -> None:
         """Raise MeshError naming where the patch mesh is open (or has a non-manifold edge)."""
@@ -371,9 +345,9 @@ class Patches:
         return len(self.open_edges()) == 0
 
     def quality(self) -> dict:
-        """Mesh quality: min triangle angle (degrees), max quad aspect ratio, counts."""
-        from .patches.quality import mesh_quality
-        return mesh_quality(self)
+        """Mesh quality: min triangle angle (degrees), max quad aspect ratio, counts
+        (:func:`prosim.geometry.mesh_quality`)."""
+        return geometry.mesh_quality(self.vertices, self.corners)
 
     def polygons(self, index=None) -> np.ndarray:
         """(n, 4, 3) float corner positions; a triangle repeats its third corner.
@@ -455,14 +429,16 @@ class FormFactors:
         if self.back is not None:
             object.__setattr__(self, "back", _frozen(self.back, float))
             if self.back.shape != self.matrix.shape:
-                raise ValueError(f"back factors have shape {self.back.shape}, expected "
-                                 f"{self.matrix.shape}")
+                raise FormFactorError(f"back factors have shape {self.back.shape}, the matrix "
+                                      f"{self.matrix.shape}; give T of the same patches as F")
         object.__setattr__(self, "areas", _frozen(self.areas, float))
         object.__setattr__(self, "parameters", dict(self.parameters))
         object.__setattr__(self, "cost", dict(self.cost))
         n = len(self.areas)
         if self.matrix.shape != (n, n):
-            raise ValueError(f"form-factor matrix has shape {self.matrix.shape}, expected {(n, n)}")
+            raise FormFactorError(f"form-factor matrix has shape {self.matrix.shape}, but there "
+                                  f"are {n} areas; give an (n, n) matrix of the n patches "
+                                  f"whose areas these are, here {(n, n)}")
 
     @property
     def n(self) -> int:
@@ -512,64 +488,6 @@ class FormFactors:
             back = data["back"] if "back" in data.files else None
             return cls(data["matrix"], data["areas"], info["method"], info["parameters"],
                        info["cost"], tuple(info["repairs"]), back)
-
-
-def corner_edges(corners: np.ndarray) -> np.ndarray:
-    """(n, 4, 2) int: each polygon's edges (corner k, the corner after it), from (n, 4)
-    corners (-1 fourth for triangles, whose third corner wraps to the first; their fourth
-    "edge" is (-1, first): drop it with ``corners >= 0``)."""
-    following = np.roll(corners, -1, axis=1)
-    following = np.where(following >= 0, following, corners[:, :1])
-    return np.stack([corners, following], axis=-1)
-
-
-def polygon_geometry(vertices: np.ndarray, corners: np.ndarray):
-    """Normals (n, 3), areas (n,) and area centroids (n, 3) of triangles / planar quads."""
-    a = vertices[corners[:, 0]]
-    b = vertices[corners[:, 1]]
-    c = vertices[corners[:, 2]]
-    quad = corners[:, 3] >= 0
-    d = np.where(quad[:, None], vertices[np.maximum(corners[:, 3], 0)], c)
-    n1 = 0.5 * np.cross(b - a, c - a)
-    n2 = 0.5 * np.cross(c - a, d - a)
-    area_vec = n1 + n2
-    areas = np.linalg.norm(area_vec, axis=1)
-    normals = area_vec / np.where(areas > 0, areas, 1.0)[:, None]
-    a1 = np.einsum("ij,ij->i", n1, normals)
-    a2 = np.einsum("ij,ij->i", n2, normals)
-    tot = np.where(a1 + a2 != 0, a1 + a2, 1.0)
-    centroids = ((a + b + c) / 3 * a1[:, None] + (a + c + d) / 3 * a2[:, None]) / tot[:, None]
-    return normals, areas, centroids
-
-
-def merge_close_points(points: np.ndarray, relative_tolerance: float = 1e-9):
-    """Merge points closer than ``relative_tolerance`` x the bounding-box size.
-
-    Returns
-    -------
-    unique : (u, 3) float
-    inverse : (p,) int, ``unique[inverse]`` ~ ``points``
-    """
-    from scipy.spatial import cKDTree
-
-    points = np.asarray(points, dtype=float)
-    scale = max(1.0, float(np.ptp(points, axis=0).max())) if len(points) else 1.0
-    pairs = cKDTree(points).query_pairs(relative_tolerance * scale, output_type="ndarray")
-    parent = np.arange(len(points))
-
-    def find(i):
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    for i, j in pairs:
-        ri, rj = find(i), find(j)
-        if ri != rj:
-            parent[max(ri, rj)] = min(ri, rj)
-    roots = np.array([find(i) for i in range(len(points))])
-    keep, inverse = np.unique(roots, return_inverse=True)
-    return points[keep], inverse.ravel()
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,9 @@
-"""Plain-text summaries of scenes and patches (what `prosim info` prints)."""
+"""Reports: plain-text summaries of scenes and patches (what `prosim info` prints), and
+records as strict JSON (what ``prosim compare`` and ``prosim bench`` write)."""
 from __future__ import annotations
+
+import json
+import math
 
 import numpy as np
 
@@ -41,3 +45,19 @@ def scene_summary(scene: Scene, patches: Patches) -> str:
         lines.append(f"sheets: {sides // 2} facets of no thickness, two sides each ({sides} "
                      "patches, each side its own radiosity)")
     return "\n".join(lines)
+
+
+def to_json(record) -> str:
+    """Strict JSON of a record of dicts, lists, numbers and numpy values; nan and inf (no
+    JSON number) become null."""
+    def plain(value):
+        if isinstance(value, dict):
+            return {str(k): plain(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple, np.ndarray)):
+            return [plain(v) for v in value]
+        if isinstance(value, (np.integer, np.bool_)):
+            return value.item()
+        if isinstance(value, (float, np.floating)):
+            return float(value) if math.isfinite(value) else None
+        return value
+    return json.dumps(plain(record), indent=1, allow_nan=False)

@@ -15,8 +15,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .adaptive import refine
 from .errors import ProsimError
+from .formfactors import form_factors, get_method
 from .memory import measured
+from .patches import make_patches
+from .render import render
+from .render.plots import convergence_plot
+from .scene.loader import load_scene
+from .solvers import solve
+from .trade import choose
 
 OUTPUTS = ("solution.npz", "gouraud.png", "flat_wireframe.png", "convergence.png", "report.md")
 
@@ -58,9 +66,6 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         ``folder``, ``files`` (name -> Path), ``stages`` (name -> (seconds, peak bytes)),
         ``solution``.
     """
-    from . import form_factors, load_scene, make_patches, render, solve
-    from .render.plots import convergence_plot
-
     out = Path(out) if out is not None else Path("prosim-out") / Path(str(scene_name)).stem
     earlier = [name for name in OUTPUTS if (out / name).exists()]
     if earlier and not force:
@@ -80,8 +85,6 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
     patches = stage("mesh", lambda: make_patches(scene, max_edge=patch_size))
     choice = None
     if budget is not None or accuracy is not None:
-        from .trade import choose
-
         choice = choose(patches.n, budget=budget, accuracy=accuracy)
         method, knobs = choice.method, choice.knobs
         if progress:
@@ -92,14 +95,11 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
                                                        **dict(knobs or {})))
         solution = stage("solve", lambda: solve(patches, F, solver, progress=progress))
     else:
-        from .adaptive import refine
-        from .formfactors import get_method
-
         refined = stage("refine", lambda: refine(
             patches, get_method(method, **dict(knobs or {})),
             threshold=None if adaptive is True else adaptive, solver=solver,
             progress=progress, criterion=criterion))
-        F, solution = refined.result.patch_factors, refined.result.elements
+        F, solution = refined.result.patch_factors, refined.result.element_solution
     files = {name: out / name for name in OUTPUTS}
 
     def pictures():

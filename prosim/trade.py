@@ -8,10 +8,13 @@ runs on calibration scenes and the exponents of ``prosim bench scaling``:
   scenes (luminance over near-white, against each scene's reference): a scene unlike them
   may do better or worse, and the report says which scenes these were;
 - its **time** on n patches is predicted from each calibration scene's seconds times
-  (n / that scene's patches)^p, the largest of them, p the fitted exponent of its family
-  (hemicube, hybrid and nusselt cast from each patch: the hemicube's; analytic, nishita
-  and raycast integrate every pair: analytic's), times this machine's speed against the
-  calibration's (a hemicube on a small cube, timed now and then).
+  (n / that scene's patches)^p, the largest of them, p the fitted exponent of its method's
+  ``cost_family`` (methods that cast from each patch: the hemicube's; those that integrate
+  every pair: analytic's), times this machine's speed against the calibration's (a
+  hemicube on a small cube, timed now and then).
+
+Only registered methods are offered: a calibrated setting of a method no longer registered
+is skipped, and a registered method with no calibrated setting is not offered.
 
 ``--accuracy`` takes the setting predicted fastest among those whose error is within TOL;
 ``--budget`` the most accurate among those predicted to finish their form factors in time.
@@ -24,10 +27,10 @@ import time
 from pathlib import Path
 
 from .errors import ProsimError
+from .formfactors import METHODS, get_method
+from .testing import unit_cube
 
 CALIBRATION = Path(__file__).with_name("calibration.json")
-FAMILIES = {"hemicube": "hemicube", "hybrid": "hemicube", "nusselt": "hemicube",
-            "analytic": "analytic", "nishita": "analytic", "raycast": "analytic"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,9 +47,6 @@ class Choice:
 def speed_probe() -> float:
     """Seconds for a hemicube (resolution 32) on the cube around a cube of 270 patches: the
     best of three, so that a busy moment does not count."""
-    from .formfactors import get_method
-    from .testing import unit_cube
-
     patches, method = unit_cube(6, inner=0.5), get_method("hemicube", resolution=32)
     times = []
     for _ in range(3):
@@ -79,6 +79,15 @@ def calibrate(results: list, exponents: dict, out=CALIBRATION) -> dict:
     return calibration
 
 
+def cost_family(method: str) -> str:
+    """The family whose fitted exponent a registered method's time follows (its
+    ``cost_family``: a key of the calibration's ``exponents``)."""
+    if method not in METHODS:
+        raise ProsimError(f"{method!r} is not a registered form-factor method; the registered "
+                          f"ones: {', '.join(METHODS)}")
+    return METHODS[method].cost_family
+
+
 def load(path=CALIBRATION) -> dict:
     try:
         return json.loads(Path(path).read_text())
@@ -106,11 +115,19 @@ def choose(patches: int, budget: float | None = None, accuracy: float | None = N
     scenes = {s["scene"]: s["patches"] for s in calibration["scenes"]}
 
     def predicted(setting):
-        p = calibration["exponents"][FAMILIES[setting["method"]]]
+        family, exponents = cost_family(setting["method"]), calibration["exponents"]
+        if family not in exponents:
+            raise ProsimError(f"{setting['method']}'s cost family {family!r} has no exponent "
+                              f"in the calibration (it has {', '.join(exponents)})")
+        p = exponents[family]
         return factor * max(seconds * (patches / scenes[scene]) ** p
                             for scene, seconds in setting["seconds"].items())
 
-    options = [(predicted(s), s["error"], s) for s in calibration["settings"]]
+    options = [(predicted(s), s["error"], s) for s in calibration["settings"]
+               if s["method"] in METHODS]
+    if not options:
+        raise ProsimError("the calibration has no setting of a registered form-factor method; "
+                          "make it again with prosim.trade.calibrate")
     where = (f"the calibration on {', '.join(f'{k} ({v} patches)' for k, v in scenes.items())}"
              f", this machine {factor:.2f}x its time")
     if accuracy is not None:

@@ -5,7 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from prosim.bench import machine, to_json
+from prosim.bench import machine
+from prosim.report import to_json
 from prosim.bench.scaling import cube_case, fitted_exponent
 from prosim.errors import ProsimError
 

@@ -4,8 +4,11 @@ import json
 import numpy as np
 import pytest
 
-from prosim.compare import compare, pareto_front
+from prosim.compare import compare, form_factor_settings, pareto_front
 from prosim.errors import ProsimError
+from prosim.formfactors import METHODS
+from prosim.quick import quick
+from prosim.solvers import SOLVERS
 
 
 def test_the_pareto_front_holds_exactly_the_points_nothing_beats():
@@ -33,13 +36,12 @@ def comparison(tmp_path_factory):
 
 
 def test_compare_measures_every_method_and_solver_and_marks_the_defaults(comparison):
-    from prosim.formfactors import METHODS
-    from prosim.solvers import SOLVERS
-
     out, result = comparison
     trials = result["trials"]
     methods = [t for t in trials if t.sweep == "form factors"]
     assert {t.name for t in methods} == set(METHODS)
+    # each method's own sweep, in registry order
+    assert [(t.name, t.knobs) for t in methods] == form_factor_settings(quick())
     assert {t.name for t in trials if t.sweep == "solvers"} == set(SOLVERS)
     for name in METHODS:      # each method's default setting is among those measured
         assert sum(t.default for t in methods if t.name == name) == 1, name

@@ -4,7 +4,8 @@ import json
 import pytest
 
 from prosim.errors import ProsimError
-from prosim.trade import CALIBRATION, choose, load
+from prosim.formfactors import METHODS
+from prosim.trade import CALIBRATION, choose, cost_family, load
 
 CALIBRATED = {
     "speed probe seconds": 0.5,
@@ -46,9 +47,27 @@ def test_what_cannot_be_had_is_a_clear_error():
         choose(2000, budget=-3, calibration=CALIBRATED, speed=0.5)
 
 
-def test_the_shipped_calibration_covers_every_method_and_its_scenes():
-    from prosim.formfactors import METHODS
+def test_the_cost_family_is_the_registered_class_s():
+    assert [cost_family(name) for name in METHODS] == [cls.cost_family for cls in METHODS.values()]
+    with pytest.raises(ProsimError, match="not a registered form-factor method.*hemicube"):
+        cost_family("radiance")
 
+
+def test_settings_of_methods_no_longer_registered_are_skipped():
+    gone = {"method": "gone", "knobs": {}, "error": 1e-6, "seconds": {"a": 0.1, "b": 0.1}}
+    calibration = {**CALIBRATED, "settings": CALIBRATED["settings"] + [gone]}
+    assert choose(2000, accuracy=0.01, calibration=calibration, speed=0.5).method == "nishita"
+    with pytest.raises(ProsimError, match="no setting of a registered"):
+        choose(2000, accuracy=0.01, calibration={**CALIBRATED, "settings": [gone]}, speed=0.5)
+
+
+def test_a_family_the_calibration_has_no_exponent_for_is_a_clear_error():
+    calibration = {**CALIBRATED, "exponents": {"hemicube": 1.0}}
+    with pytest.raises(ProsimError, match="nishita's cost family 'analytic' has no exponent"):
+        choose(2000, budget=10, calibration=calibration, speed=0.5)
+
+
+def test_the_shipped_calibration_covers_every_method_and_its_scenes():
     calibration = load()
     assert {s["method"] for s in calibration["settings"]} == set(METHODS)
     scenes = {s["scene"] for s in calibration["scenes"]}

@@ -6,6 +6,18 @@ import platform
 import statistics
 import time
 
+from ..errors import ProsimError
+from ..patches import default_max_edge, make_patches
+from ..quick import quick as quick_mode
+from ..report import to_json
+from ..scene.loader import available_scenes, load_scene
+from .adaptive import bench_adaptive
+from .formfactors import bench_formfactors
+from .peers import bench_peers
+from .plots import plot_all
+from .scaling import bench_scaling
+from .solvers import bench_solvers
+
 
 def _median_time(function, repeats):
     times, result = [], None
@@ -19,11 +31,7 @@ def _median_time(function, repeats):
 def bench_scenes(quick=False) -> list[dict]:
     """Per scene: CSG (load + booleans) and meshing time, patch counts at two patch sizes.
     Prints them; returns a dict per scene."""
-    from .. import load_scene, make_patches
-    from ..patches import default_max_edge
-    from ..scene.loader import available_scenes
-
-    repeats = 1 if quick or os.environ.get("PROSIM_QUICK") == "1" else 3
+    repeats = 1 if quick or quick_mode() else 3
     print(f"prosim bench scenes: median of {repeats} runs; {os.cpu_count()} cores, "
           f"Python {platform.python_version()}")
     print(f"{'scene':18s} {'csg s':>7s} {'h1':>7s} {'patches':>8s} {'mesh s':>7s} "
@@ -50,11 +58,6 @@ def bench_scenes(quick=False) -> list[dict]:
 
 def benches() -> dict:
     """name -> bench function (each prints its figures and returns them)."""
-    from .adaptive import bench_adaptive
-    from .formfactors import bench_formfactors
-    from .peers import bench_peers
-    from .scaling import bench_scaling
-    from .solvers import bench_solvers
     return {"scenes": bench_scenes, "formfactors": bench_formfactors, "solvers": bench_solvers,
             "adaptive": bench_adaptive, "scaling": bench_scaling, "peers": bench_peers}
 
@@ -115,8 +118,6 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     import sys
     from pathlib import Path
 
-    from ..errors import ProsimError
-
     table = benches()
     if what != "all":
         return table[what](quick=quick)
@@ -124,7 +125,7 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     if (out / "bench.json").exists() and not force:
         raise ProsimError(f"{out / 'bench.json'} exists: give another --out, or --force to "
                           "overwrite it")
-    record = {"machine": machine(), "quick": bool(quick or os.environ.get("PROSIM_QUICK") == "1"),
+    record = {"machine": machine(), "quick": bool(quick or quick_mode()),
               "benches": {}}
     for name, bench in table.items():
         print(f"\n===== prosim bench {name}", flush=True)
@@ -141,28 +142,6 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
                                    "printed": tee.copy.getvalue()}
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench.json").write_text(to_json(record))
-    from .plots import plot_all
     pictures = plot_all(record, out)
     print(f"\nwrote {out / 'bench.json'} and {', '.join(str(p) for p in pictures)}")
     return record
-
-
-def to_json(record) -> str:
-    """Strict JSON of a record of dicts, lists, numbers and numpy values; nan and inf (no
-    JSON number) become null."""
-    import json
-    import math
-
-    import numpy as np
-
-    def plain(value):
-        if isinstance(value, dict):
-            return {str(k): plain(v) for k, v in value.items()}
-        if isinstance(value, (list, tuple, np.ndarray)):
-            return [plain(v) for v in value]
-        if isinstance(value, (np.integer, np.bool_)):
-            return value.item()
-        if isinstance(value, (float, np.floating)):
-            return float(value) if math.isfinite(value) else None
-        return value
-    return json.dumps(plain(record), indent=1, allow_nan=False)

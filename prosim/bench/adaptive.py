@@ -37,8 +37,9 @@ factors, solves, and for adaptive every round.
 How converged the reference is: if the uniform meshes' errors fall as h^p, the reference's
 own error is about e(2 fine) / (2^p - 1); the observed p and that estimate are printed.
 The element factors are exact where a patch is in plain view (see
-:func:`prosim.adaptive.element_factors`), so the hemicube's aliasing is small beside these
-errors: 0.6 % flat RMS at resolution 32 against 128 on ``angled_boxes`` at h = 0.25.
+:func:`prosim.formfactors.elements.element_factors`), so the hemicube's aliasing is small
+beside these errors: 0.6 % flat RMS at resolution 32 against 128 on ``angled_boxes`` at
+h = 0.25.
 """
 from __future__ import annotations
 
@@ -46,6 +47,15 @@ import math
 import os
 import time
 from pathlib import Path
+
+from ..adaptive import mesh_error, refine, substructure
+from ..formfactors import get_method
+from ..patches import make_patches
+from ..patches.hierarchy import Hierarchy
+from ..photometry import KEY, auto_exposure
+from ..quick import quick as quick_mode
+from ..render import render
+from ..scene.loader import load_scene
 
 # scene: (patch size of the coarse mesh, reference element size); quick: a coarser reference
 CASES = {"angled_boxes": (1.0, 0.0625), "room": (1.25, 0.03125)}
@@ -68,13 +78,7 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
     e.g. ``cases={"room": (1.25, 0.0625)}``, a reference a quarter the size (110 800
     elements; read it at h = 0.25), and ``thresholds={"rms": (1e-3, 7e-4)}``.
     """
-    from .. import load_scene, make_patches
-    from ..adaptive import mesh_error, refine, substructure
-    from ..formfactors import get_method
-    from ..patches.hierarchy import Hierarchy
-    from ..render.tonemap import KEY, auto_exposure
-
-    quick = quick or os.environ.get("PROSIM_QUICK") == "1"
+    quick = quick or quick_mode()
     method = get_method("hemicube", resolution=16 if quick else 32)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -93,7 +97,7 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
         root = Hierarchy.of(patches)
         start = time.perf_counter()
         reference_tree = root.until(fine)
-        reference = substructure(reference_tree, method, progress=True).elements.radiosity
+        reference = substructure(reference_tree, method, progress=True).element_solution.radiosity
         print(f"\n{scene_name}: {patches.n} patches shoot; reference: elements of edge <= "
               f"{fine:g}, {len(reference_tree.leaves)} elements, "
               f"{time.perf_counter() - start:.1f} s", flush=True)
@@ -124,14 +128,14 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
         while h < 2 * base:
             start = time.perf_counter()
             tree = root.until(h)
-            solved = substructure(tree, method).elements    # not its (m, n) factors
+            solved = substructure(tree, method).element_solution    # not its (m, n) factors
             seconds = time.perf_counter() - start
             uniform.append((h, tree, solved, seconds, *error(tree, solved)))
             line(f"uniform h={h:g}", tree, seconds, uniform[-1][4:])
             h *= 2
         # every adaptive series begins where refine does: each patch one element
         start = time.perf_counter()
-        whole = substructure(root, method).elements
+        whole = substructure(root, method).element_solution
         seconds = time.perf_counter() - start
         patches_only = (math.inf, root, whole, seconds, *error(root, whole))
         line("patches", root, seconds, patches_only[4:])
@@ -145,8 +149,8 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
                                  min_edge=2 * fine, criterion=criterion,
                                  anisotropic=anisotropic)
                 seconds = time.perf_counter() - start
-                runs.append((threshold, refined.hierarchy, refined.result.elements, seconds,
-                             *error(refined.hierarchy, refined.result.elements)))
+                runs.append((threshold, refined.hierarchy, refined.result.element_solution, seconds,
+                             *error(refined.hierarchy, refined.result.element_solution)))
                 tree = refined.hierarchy
                 halved = int(((tree.children[:, 0] >= 0) & (tree.children[:, 2] < 0)).sum())
                 line(f"{name} t={threshold:g}", tree, seconds, runs[-1][4:],
@@ -205,8 +209,6 @@ def _at_equal_error(runs, column, target):
 def _pictures(out, scene_name, criterion, uniform, adaptive):
     """The element meshes over the shaded images: an adaptive one (by ``criterion``) and
     the uniform one nearest it in size."""
-    from ..render import render
-
     for label, run in (("uniform", uniform), ("adaptive", adaptive)):
         path = out / f"{scene_name}_{criterion}_{label}_mesh.png"
         render(run[2], filename=path, wireframe=True, size=(1024, 768))

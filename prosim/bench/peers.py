@@ -23,7 +23,13 @@ import time
 import numpy as np
 
 from ..errors import ProsimError
+from ..formfactors import closed_forms as cf
+from ..formfactors import get_method
+from ..materials import Material
+from ..quick import quick as quick_mode
+from ..records import Patches
 from ..testing import unit_cube
+from .formfactors import blocked_reference, closed_form_error
 
 OURS = {"analytic": {}, "nishita": {"order": 2, "side": "row", "tol": 1e-7},
         "hemicube": {"resolution": 64}}
@@ -50,14 +56,8 @@ def pyviewfactor_matrix(patches, occlusion: bool):
 
 def bench_peers(quick=False) -> list[dict]:
     """Prints the side-by-side table; returns a dict per (tool, case)."""
-    from ..formfactors import closed_forms as cf
-    from ..formfactors import get_method
-    from ..materials import Material
-    from ..records import Patches
-    from .formfactors import _blocked_reference, _closed_form_error
-
     pvf = _pyviewfactor()
-    quick = quick or os.environ.get("PROSIM_QUICK") == "1"
+    quick = quick or quick_mode()
     sizes = QUICK_SIZES if quick else SIZES
     grey = Material("grey", reflectance=(0.5,) * 3)
     square = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
@@ -76,7 +76,7 @@ def bench_peers(quick=False) -> list[dict]:
     for m, k in OURS.items():
         tools[f"prosim {m} {','.join(f'{a}={b}' for a, b in k.items())}".strip()] = \
             get_method(m, **k)
-    blocked = {n: _blocked_reference(n)[0] for n in sizes}
+    blocked = {n: blocked_reference(n)[0] for n in sizes}
     records = []
 
     def measure(tool, method, patches, occlusion):
@@ -98,7 +98,7 @@ def bench_peers(quick=False) -> list[dict]:
                 if case == "d" and method is not None and not method.handles_occlusion:
                     continue
                 F, seconds = measure(tool, method, patches, case == "d")
-                entry = _closed_form_error(F, patches)[0] if case == "c" else \
+                entry = closed_form_error(F, patches)[0] if case == "c" else \
                     float(np.abs(F - blocked[n]).max())
                 rows = float(np.abs(F.sum(axis=1) - 1).max())
                 records.append({"tool": tool, "case": case, "n": n, "patches": patches.n,

@@ -5,12 +5,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..render.plots import pyplot
+
 
 def plot_all(record: dict, out: Path) -> list[Path]:
     """Draw what the record holds into ``out``; returns the files written."""
-    from ..render.plots import _pyplot
-
-    plt = _pyplot()
+    plt = pyplot()
     written = []
     for name, draw in (("formfactors", _formfactors), ("solvers", _solvers),
                        ("adaptive", _adaptive), ("scaling", _scaling), ("peers", _peers)):

@@ -17,6 +17,15 @@ import os
 
 import numpy as np
 
+from ..formfactors import form_factors, get_method
+from ..materials import Material
+from ..memory import available, in_fresh_process, measured
+from ..quick import quick as quick_mode
+from ..records import Patches
+from ..solvers import get_solver, solve
+from ..solvers.base import make_problem
+from ..testing import unit_cube
+
 SIDES = (4, 6, 10, 16, 24, 36, 52)          # 120 .. 20 280 patches
 QUICK_SIDES = (4, 6, 10, 16)                # 120 .. 1 920
 MATRIX_FREE_SIDES = (52, 74)                # 20 280, 41 070 patches
@@ -30,10 +39,6 @@ SHOTS, QUICK_SHOTS, SHOTS_PER_STEP = 4000, 1000, 200
 
 def cube_case(side: int):
     """The lit cube around a cube: (7.5 side^2) patches."""
-    from ..materials import Material
-    from ..records import Patches
-    from ..testing import unit_cube
-
     cube = unit_cube(side, inner=0.5)
     lit = Material("lit grey", reflectance=(0.7,) * 3, emission=(1.0,) * 3)
     return Patches.from_corners(cube.vertices, cube.corners, np.zeros(cube.n, int), [lit])
@@ -41,7 +46,6 @@ def cube_case(side: int):
 
 def _timed(work):
     """(result, seconds, memory peak rise in bytes; nan where there is no such figure)."""
-    from ..memory import measured
 
     result, seconds, rise = measured(work)
     return result, seconds, float("nan") if rise is None else rise
@@ -49,9 +53,6 @@ def _timed(work):
 
 def _one_size(side: int) -> dict:
     """Every stored-matrix measure at one size (run in a fresh process)."""
-    from .. import form_factors
-    from ..solvers import solve
-
     patches = cube_case(side)
     row = {"patches": patches.n}
     F, row["hemicube s"], row["hemicube bytes"] = _timed(
@@ -71,10 +72,6 @@ def _one_size(side: int) -> dict:
 def _matrix_free(side: int, shots: int) -> dict:
     """``shots`` shots of progressive refinement with no matrix (hemicube rows on demand),
     stepped by hand: a fixed amount of work, where ``solve`` would run to a tolerance."""
-    from ..formfactors import get_method
-    from ..solvers import get_solver
-    from ..solvers.base import make_problem
-
     patches = cube_case(side)
     problem = make_problem(patches, None, get_method("hemicube", resolution=32))
     solver = get_solver("progressive", shots_per_step=SHOTS_PER_STEP)
@@ -101,10 +98,8 @@ def fitted_exponent(patches, values) -> float:
 
 
 def bench_scaling(quick=False) -> dict:
-    from ..memory import available
-    from .solvers import _in_child
 
-    quick = quick or os.environ.get("PROSIM_QUICK") == "1"
+    quick = quick or quick_mode()
     sides = QUICK_SIDES if quick else SIDES
     free = available()
     print(f"prosim bench scaling: the lit cube around a cube; hemicube 32; to residual {TOL:g}; "
@@ -115,7 +110,7 @@ def bench_scaling(quick=False) -> dict:
           + f" {'jacobi steps':>12s}", flush=True)
     rows = []
     for side in sides:
-        row = _in_child(_one_size, side)
+        row = in_fresh_process(_one_size, side)
         rows.append(row)
         cells = []
         for c in columns:
@@ -137,7 +132,7 @@ def bench_scaling(quick=False) -> dict:
           "refinement with rows on demand stores no matrix:", flush=True)
     free_rows = []
     for side in (QUICK_MATRIX_FREE_SIDES if quick else MATRIX_FREE_SIDES):
-        row = _in_child(_matrix_free, side, QUICK_SHOTS if quick else SHOTS)
+        row = in_fresh_process(_matrix_free, side, QUICK_SHOTS if quick else SHOTS)
         free_rows.append(row)
         print(f"{row['patches']:8d} patches: {row['shots']} progressive shots in "
               f"{row['progressive s']:.1f} s ({row['progressive s'] / row['shots'] * 1e3:.2f} ms "

@@ -10,7 +10,7 @@ the emitted; and what ``solver="auto"`` picks. Then ``progressive`` with no matr
 Memory ("extra MiB") is what the solve (with its compilation) added to the high-water mark of
 resident memory of a process that holds only the case's patches and matrix: numpy's arrays
 and jax's device buffers (on a CPU they are host memory) alike. Each solver runs in a process
-of its own (see ``_in_child``).
+of its own (see :func:`prosim.memory.in_fresh_process`).
 """
 from __future__ import annotations
 
@@ -19,7 +19,14 @@ import time
 
 import numpy as np
 
-from ..memory import measured, peak, reset_peak
+from ..formfactors import form_factors, get_method
+from ..memory import in_fresh_process, measured, peak, reset_peak
+from ..patches import make_patches
+from ..quick import quick as quick_mode
+from ..records import FormFactors, Solution
+from ..scene.loader import load_scene
+from ..solvers import SOLVERS, choose, get_solver, solve
+from ..solvers.base import make_problem
 
 CASES = {"room": (1.0, 0.14), "cornell_box": (0.04, 0.017)}
 QUICK_CASES = {"room": (1.0,), "cornell_box": (0.04,)}
@@ -33,33 +40,12 @@ ORDER = ("direct", "cg", "gauss_seidel", "jacobi", "southwell", "progressive")
 def bench_solvers(quick=False) -> dict:
     """Prints the figures; returns them: ``stored`` (a dict per case and solver) and
     ``matrix free``."""
-    quick = quick or os.environ.get("PROSIM_QUICK") == "1"
-    return {"stored": _table(quick), "matrix free": _in_child(_matrix_free, quick)}
-
-
-def _in_child(target, *args):
-    """``target(*args)`` in a fresh process, so that its memory peak is its own; returns what
-    the target returns. Its C allocator hands every large block back to the system when it is
-    freed (a fixed mmap threshold of 4 MiB: n x n matrices above it, the (n, 3) temporaries
-    of a step below), so the peak is live memory."""
-    import multiprocessing
-
-    os.environ.setdefault("MALLOC_MMAP_THRESHOLD_", str(1 << 22))
-    pool = multiprocessing.get_context("spawn").Pool(1)
-    try:
-        return pool.apply(target, args)
-    finally:
-        pool.close()     # and join: leaving it to terminate() leaks its semaphores
-        pool.join()
+    quick = quick or quick_mode()
+    return {"stored": _table(quick), "matrix free": in_fresh_process(_matrix_free, quick)}
 
 
 def _table(quick):
     import tempfile
-
-    from .. import form_factors, load_scene, make_patches
-    from ..records import Solution
-    from ..solvers import SOLVERS, choose
-    from ..solvers.base import make_problem
 
     cases = QUICK_CASES if quick else CASES
     records = []
@@ -83,7 +69,7 @@ def _table(quick):
                 reciprocal = F.reciprocity_error() < 1e-9
                 for name in (n for n in ORDER if n in SOLVERS):
                     knobs = {"shots_per_step": SHOTS} if name == "progressive" else {}
-                    solution, seconds, extra = _in_child(_one_solver, case, name, knobs)
+                    solution, seconds, extra = in_fresh_process(_one_solver, case, name, knobs)
                     if reference is None:
                         reference = solution.radiosity
                     error = np.abs(solution.radiosity - reference).max() / np.abs(reference).max()
@@ -105,10 +91,6 @@ def _one_solver(case, name, knobs):
     held before it, at its peak)."""
     import dataclasses
     import gc
-
-    from ..records import FormFactors, Solution
-    from ..solvers import get_solver, solve
-    from ..solvers.base import make_problem
 
     patches = Solution.load(case + ".npz").patches
     F = FormFactors(np.load(case + ".npy"), patches.areas, "hemicube")
@@ -141,10 +123,6 @@ def _notes(name, solution, error, reciprocal):
 
 def _matrix_free(quick):
     """progressive refinement on a scene whose matrix would not fit: rows on demand."""
-    from .. import load_scene, make_patches
-    from ..formfactors import get_method
-    from ..solvers import solve
-
     scene_name, h, tol = QUICK_MATRIX_FREE if quick else MATRIX_FREE
     patches = make_patches(load_scene(scene_name), max_edge=h)
     shots = 200

@@ -16,6 +16,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ProsimError
+from ..formfactors import form_factors
+from ..patches import make_patches
+from ..photometry import auto_exposure
+from ..records import Solution
+from ..render import render
+from ..scene.loader import load_scene
+from .differentiable import float64
 from .lighting import (DesignError, LightingModel, Variable, mean_over, optimise, part,
                        uniformity)
 
@@ -57,12 +64,6 @@ def design(scene_name, out=None, parts=(), at_least=(), uniform=(), vary=(), lig
     """Optimise a scene's lighting (see the module's text) and write ``out``: report.md,
     before.png, after.png. Returns ``outcomes`` (algorithm -> Outcome), ``best``, ``figures``
     (before / after: flux, and per part its mean lux and min / mean) and ``folder``."""
-    from .. import load_scene, make_patches, render
-    from ..formfactors import form_factors
-    from ..records import Solution
-    from ..render.tonemap import auto_exposure
-    from .differentiable import float64
-
     stem = Path(str(scene_name)).stem
     out = Path(out) if out is not None else Path("prosim-out") / f"design-{stem}"
     earlier = [name for name in OUTPUTS if (out / name).exists()]

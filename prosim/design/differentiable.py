@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..solvers.kernels import _float64
+from ..solvers.kernels import float64   # also prosim.design.float64
 
 TOL = 1e-13          # relative change of the iterate at which both solves stop
 
@@ -40,7 +40,7 @@ def radiosity_function(F, T=None, tol: float = TOL, max_steps: int = 100_000):
     import jax
     import jax.numpy as jnp
 
-    with _float64():
+    with float64():
         f = jnp.asarray(np.asarray(F, float))
         t = None if T is None else jnp.asarray(np.asarray(T, float))
 
@@ -82,8 +82,3 @@ def radiosity_function(F, T=None, tol: float = TOL, max_steps: int = 100_000):
 
     solve.defvjp(forward, backward)
     return solve
-
-
-def float64():
-    """jax's float64 mode for a block (``with prosim.design.float64(): ...``)."""
-    return _float64()

@@ -5,9 +5,10 @@ time (its matrix's seconds) and an error (the RMS luminance error of its radiosi
 ``prosim compare`` measures it). :func:`tune` minimises the time subject to error <= bound
 with nlopt's COBYLA, derivative-free: neither is differentiable in the knobs, which are
 integers. The variables are log2 of each knob, rounded to an integer knob value at each
-evaluation (``NUSSELT``: points 1..16 and rays 64..8192 for ``nusselt``); each distinct
-setting is measured once and remembered, so the optimiser sees a deterministic, piecewise
-constant problem. The answer is the fastest feasible setting it measured.
+evaluation, within the method's ``tuning_ranges`` (``nusselt``: points 1..16 and rays
+64..8192) or those given; each distinct setting is measured once and remembered, so the
+optimiser sees a deterministic, piecewise constant problem. The answer is the fastest
+feasible setting it measured.
 """
 from __future__ import annotations
 
@@ -17,9 +18,11 @@ import time
 
 import numpy as np
 
+from ..formfactors import METHODS, form_factors, get_method
+from ..photometry import luminance_error
+from ..solvers import exact_solution
 from .lighting import DesignError
 
-NUSSELT = {"points": (1, 16), "rays": (64, 8192)}
 # knob values a method would round anyway, rounded here first, so one setting is one key
 SNAP = {"points": lambda value: math.ceil(math.sqrt(value)) ** 2}   # a k x k Gauss rule
 
@@ -36,22 +39,24 @@ class Tuned:
     measured: list
 
 
-def tune(patches, reference, method: str = "nusselt", ranges: dict = NUSSELT,
+def tune(patches, reference, method: str = "nusselt", ranges: dict | None = None,
          error_bound: float = 0.05, start: dict | None = None, max_evaluations: int = 30,
          progress: bool = False) -> Tuned:
-    """The ``method`` knobs (within ``ranges``: name -> (lo, hi)) that compute ``patches``'
-    form factors fastest with a radiosity RMS error within ``error_bound`` of ``reference``
-    (a Solution on the same patches). ``start``: the first knobs (default: the method's).
-    Raises DesignError when no measured setting met the bound."""
+    """The ``method`` knobs (within ``ranges``: name -> (lo, hi); default: the method's
+    ``tuning_ranges``) that compute ``patches``' form factors fastest with a radiosity RMS
+    error within ``error_bound`` of ``reference`` (a Solution on the same patches).
+    ``start``: the first knobs (default: the method's). Raises DesignError when the method
+    has no ranges and none are given, or when no measured setting met the bound."""
+    default = get_method(method)
+    if ranges is None:
+        ranges = METHODS[method].tuning_ranges
+    if not ranges:
+        raise DesignError(f"{method} declares no tuning_ranges; give ranges, knob -> (lo, hi)")
     import nlopt
-
-    from ..compare import exact_solution, luminance_error
-    from ..formfactors import form_factors, get_method
 
     names = list(ranges)
     lower = np.array([math.log2(ranges[k][0]) for k in names])
     upper = np.array([math.log2(ranges[k][1]) for k in names])
-    default = get_method(method)
     start = start or {k: getattr(default, k) for k in names}
     x0 = np.clip([math.log2(start[k]) for k in names], lower, upper)
     memo: dict[tuple, tuple[float, float]] = {}

@@ -19,7 +19,8 @@ import time
 import numpy as np
 
 from ..errors import ProsimError
-from ..render.tonemap import LUMINANCE
+from ..photometry import LUMINANCE
+from .differentiable import float64, radiosity_function
 
 LUMENS_PER_WATT = 683.0
 
@@ -73,8 +74,6 @@ class LightingModel:
     """
 
     def __init__(self, patches, form_factors, variables):
-        from .differentiable import radiosity_function
-
         if not variables:
             raise DesignError("give at least one design variable (a luminaire or a surface)")
         for v in variables:
@@ -199,8 +198,6 @@ def optimise(model: LightingModel, objective, constraints: dict, algorithm: str 
     """
     import jax
     import nlopt
-
-    from .differentiable import float64
 
     codes = {"MMA": nlopt.LD_MMA, "CCSAQ": nlopt.LD_CCSAQ, "SLSQP": nlopt.LD_SLSQP,
              "COBYLA": nlopt.LN_COBYLA}

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..materials import Material
 from ..records import FormFactors, Patches
 from ..registry import instantiate
 from .analytic import Analytic
@@ -52,8 +53,6 @@ def view_factor(emitter, receiver, obstacles=(), method: str = "analytic", **kno
     method : str
         A registered form-factor method.
     """
-    from ..materials import Material
-
     chosen = get_method(method, **knobs)
     parts = [_polygons(emitter, "emitter"), _polygons(receiver, "receiver")]
     parts += [_polygons(o, "obstacle") for o in ([obstacles] if hasattr(obstacles, "faces") or

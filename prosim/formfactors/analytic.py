@@ -37,7 +37,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import FormFactorError, PairwiseMethod
+from .base import Declared, FormFactorError, PairwiseMethod
 from .geometry import patch_geometry
 from .polygons import clip_to_front, polygon_to_polygon
 
@@ -50,7 +50,17 @@ class Analytic(PairwiseMethod):
     tol: float = 1e-12
 
     name: ClassVar[str] = "analytic"
-    exact_unoccluded: ClassVar[bool] = True
+    compare_settings: ClassVar[tuple[dict, ...]] = ({},)
+    compare_quick_settings: ClassVar[tuple[dict, ...]] = ({},)
+    bench_settings: ClassVar[tuple[dict, ...]] = ({}, {"tol": 1e-9})
+    cost_family: ClassVar[str] = "analytic"        # integrates every pair
+    declared: ClassVar[Declared] = Declared(accurate_knobs={}, accurate_error=1e-12,
+                                            row_sum_error=1e-12, back_error=1e-12)
+
+    @property
+    def exact_unoccluded(self) -> bool:
+        """Exact for every pair (to ``tol``): it sees no occlusion."""
+        return True
 
     def __post_init__(self):
         if not (isinstance(self.tol, (int, float)) and 0 <= self.tol <= 1e-3):

@@ -9,6 +9,7 @@ inputs; randomness comes only from a ``seed`` field.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import os
 import threading
 import time
@@ -16,14 +17,11 @@ import weakref
 from typing import ClassVar
 
 import numpy as np
+from scipy.sparse import csr_matrix
 
-from ..errors import ProsimError
+from ..errors import FormFactorError
 from ..memory import check_room
 from ..records import FormFactors, Patches
-
-
-class FormFactorError(ProsimError):
-    """A form-factor method was asked for something it cannot do."""
 
 
 _CACHE: dict[tuple[int, str], tuple] = {}
@@ -43,21 +41,81 @@ def cached_on(patches: Patches, key: str, build):
         return value
 
 
-def quick() -> bool:
-    """True under PROSIM_QUICK=1: methods' defaults drop to low resolutions and sample counts."""
-    return os.environ.get("PROSIM_QUICK") == "1"
+@dataclasses.dataclass(frozen=True)
+class Declared:
+    """The accuracy a method declares, which the contract tests hold it to.
+
+    Attributes
+    ----------
+    accurate_knobs : dict
+        Knobs at which it is accurate on the unit cube of 2 x 2 patches a face (and its
+        transmission factors are tested).
+    accurate_error : float
+        The largest absolute entry error there, against ``analytic``.
+    row_sum_error : float
+        How far a row may sum from 1 in a closed convex room, at its defaults.
+    back_error : float
+        Relative error of its transmission factors (``back_row``) at ``accurate_knobs``,
+        against ``analytic``'s through a thin wall that nothing else blocks.
+    sampled_knobs : dict or None
+        Knobs that give it several sample points a patch (None: it has no such knob): its
+        cure for patches as close to each other as they are large.
+    """
+    accurate_knobs: dict
+    accurate_error: float
+    row_sum_error: float
+    back_error: float
+    sampled_knobs: dict | None = None
 
 
 @dataclasses.dataclass(frozen=True)
 class FormFactorMethod:
-    """Base class: subclasses set the class attributes and implement ``_rows``."""
+    """Base class: subclasses set the class attributes and implement ``_rows``.
+
+    Everything others need to know about a method is on its class, so that adding one is
+    its file and its registry line.
+
+    Attributes
+    ----------
+    name : str
+        Registry key, the name of its file.
+    handles_occlusion : bool
+        Whether what stands between two patches is taken into account.
+    needs_planar : bool
+        Whether patches must be planar.
+    compare_settings, compare_quick_settings : tuple of dict
+        Knob settings ``prosim compare`` sweeps (the quick ones under ``quick``): the
+        defaults among them (marked), cheaper and dearer ones. Default: the defaults alone.
+    bench_settings : tuple of dict
+        Knob settings ``prosim bench formfactors`` measures. Default: the defaults alone.
+    cost_family : str
+        Whose measured exponent of time against patches its time follows in
+        :mod:`prosim.trade` (a key of the calibration's ``exponents``): "hemicube" for
+        methods that cast from each patch, "analytic" for those that integrate every pair.
+        "" (the default): none yet; the trade refuses its calibrated settings, saying so.
+    tuning_ranges : dict
+        knob -> (lo, hi): the integer knobs :func:`prosim.design.knobs.tune` may set, and
+        their bounds. Default: none.
+    declared : Declared or None
+        The accuracy it declares (see :class:`Declared`); None: none yet, which the
+        contract tests refuse.
+
+    ``exact_unoccluded`` and :meth:`declared_error` belong to an instance (they depend on
+    the knobs).
+    """
 
     name: ClassVar[str] = ""
     handles_occlusion: ClassVar[bool] = False
-    exact_unoccluded: ClassVar[bool] = False
     needs_planar: ClassVar[bool] = True
-    # ``_rows(patches, rows, columns=...)`` sums patches into columns as it goes (what a
-    # patch's elements need: the summed rows, without the (rows, elements) ones first)
+    compare_settings: ClassVar[tuple[dict, ...]] = ({},)
+    compare_quick_settings: ClassVar[tuple[dict, ...]] = ({},)
+    bench_settings: ClassVar[tuple[dict, ...]] = ({},)
+    cost_family: ClassVar[str] = ""
+    tuning_ranges: ClassVar[dict[str, tuple[int, int]]] = {}
+    declared: ClassVar[Declared | None] = None
+    # ``_rows`` and ``_back_rows`` take ``columns=`` and sum patches into them as they go
+    # (what elements need of whole patches: the summed rows, without the (rows, elements)
+    # ones first); the others' rows are summed after (:meth:`rows`)
     sums_into_columns: ClassVar[bool] = False
 
     def matrix(self, patches: Patches, progress: bool = False, back="auto") -> FormFactors:
@@ -101,25 +159,76 @@ class FormFactorMethod:
         return FormFactors(matrix, patches.areas, self.name, self.parameters(), cost,
                            back=behind)
 
+    def rows(self, patches: Patches, rows, columns=None, back: bool = False) -> np.ndarray:
+        """The form factors from some patches, each row summed into groups of patches if
+        asked: what elements need of whole patches (:mod:`prosim.formfactors.elements`).
+
+        Parameters
+        ----------
+        patches : Patches
+        rows : (b,) int
+            The patches the factors are from.
+        columns : (n,) int, optional
+            The column each patch adds to, k = ``columns.max() + 1`` of them (say the patch
+            each element belongs to, for elements as ``patches``). Default: each patch its
+            own, k = n.
+        back : bool
+            From the backs of the patches (transmission, T); a sheet's side takes the F of
+            its other side.
+
+        Returns
+        -------
+        (b, k) float
+        """
+        self._check(patches)
+        rows = self._indices(patches, rows)
+        if columns is not None:
+            columns = np.asarray(columns)
+            if columns.shape != (patches.n,) or columns.dtype.kind not in "iu" or \
+                    (len(columns) and columns.min() < 0):
+                raise FormFactorError(f"columns must be one integer >= 0 per patch, "
+                                      f"({patches.n},); got {columns.dtype} {columns.shape}")
+        if not back:
+            return self._grouped_rows(patches, rows, columns, back=False)
+        twin = patches.twin[rows]
+        sides = twin >= 0
+        width = patches.n if columns is None else int(columns.max()) + 1
+        out = np.zeros((len(rows), width))
+        if sides.any():
+            out[sides] = self._grouped_rows(patches, twin[sides], columns, back=False)
+        if (~sides).any():
+            out[~sides] = self._grouped_rows(patches, rows[~sides], columns, back=True)
+        return out
+
     def back_row(self, patches: Patches, i: int) -> np.ndarray:
         """(n,) float: T_ij, from the back of patch ``i`` (transmission); for a sheet's side,
         F of its other side."""
-        self._check(patches)
-        if not 0 <= int(i) < patches.n:
-            raise FormFactorError(f"patch index {i} is out of range: there are {patches.n} patches")
-        if patches.twin[i] >= 0:
-            return self.row(patches, patches.twin[i])
-        return self._back_rows(patches, np.array([int(i)]))[0][0]
+        return self.rows(patches, [i], back=True)[0]
 
     def row(self, patches: Patches, i: int) -> np.ndarray:
         """(n,) float: F_ij for every j, from patch ``i``."""
-        self._check(patches)
-        if not 0 <= int(i) < patches.n:
-            raise FormFactorError(f"patch index {i} is out of range: there are {patches.n} patches")
-        return self._rows(patches, np.array([int(i)]))[0][0]
+        return self.rows(patches, [i])[0]
 
     def parameters(self) -> dict:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @property
+    def exact_unoccluded(self) -> bool:
+        """Whether it is exact (as ``analytic``) for pairs nothing blocks, with these knobs."""
+        return False
+
+    def declared_error(self) -> float:
+        """The absolute error in an entry F_ij it declares with these knobs, for pairs
+        nothing blocks: 0 where it is exact there (then held to 1e-9 relative).
+
+        Raises
+        ------
+        NotImplementedError
+            For a method that is not exact there and declares no error.
+        """
+        if self.exact_unoccluded:
+            return 0.0
+        raise NotImplementedError(f"{self.name}: no declared error for {self.parameters()}")
 
     # to implement ---------------------------------------------------------------------
     def _rows(self, patches: Patches, rows: np.ndarray) -> tuple[np.ndarray, dict]:
@@ -144,6 +253,31 @@ class FormFactorMethod:
             for key, value in counts.items():
                 totals[key] = totals.get(key, 0) + value
         return out, totals
+
+    def _grouped_rows(self, patches, rows, columns, back):
+        compute = self._back_rows if back else self._rows
+        if columns is None:
+            return compute(patches, rows)[0]
+        if self.sums_into_columns:
+            return compute(patches, rows, columns=columns)[0]
+        # the whole rows, then summed into their columns by one sparse (k, n) product (kept
+        # while the patches live: element factors ask for it block after block)
+        key = "columns " + hashlib.blake2b(columns.astype(np.int64).tobytes()).hexdigest()
+        into = cached_on(patches, key, lambda p: csr_matrix(
+            (np.ones(p.n), (columns, np.arange(p.n))), shape=(int(columns.max()) + 1, p.n)))
+        return (into @ compute(patches, rows)[0].T).T
+
+    @staticmethod
+    def _indices(patches, rows) -> np.ndarray:
+        rows = np.atleast_1d(np.asarray(rows))
+        if rows.ndim != 1 or (len(rows) and rows.dtype.kind not in "iu"):
+            raise FormFactorError(f"rows must be patch indices, (b,) int; got {rows.dtype} "
+                                  f"{rows.shape}")
+        bad = rows[(rows < 0) | (rows >= patches.n)]
+        if len(bad):
+            raise FormFactorError(f"patch index {bad[0]} is out of range: there are "
+                                  f"{patches.n} patches")
+        return rows.astype(np.int64)
 
     def _check(self, patches: Patches) -> None:
         if not isinstance(patches, Patches):
@@ -173,6 +307,28 @@ class PairwiseMethod(FormFactorMethod):
     # pairs handed to one _exchange call: larger batches share more per-batch work, smaller
     # ones keep memory down
     pairs_per_batch: ClassVar[int] = 20_000
+
+    def exchange(self, patches: Patches, i, j, back: bool = False) -> tuple[np.ndarray, dict]:
+        """The exchange of some pairs of patches, and its cost counts: what another method
+        may hand its hard pairs to (``nishita`` to ``raycast``).
+
+        Parameters
+        ----------
+        patches : Patches
+        i, j : (b,) int
+            The pairs, i < j; with ``back``, in any order.
+        back : bool
+            From the back of each patch i (through it: transmission).
+
+        Returns
+        -------
+        values : (b,) or (2, b) float
+            A_i F_ij (= A_j F_ji); or A_i F_ij and A_j F_ji apart, for a method that
+            integrates over each row's own patch.
+        counts : dict
+        """
+        self._check(patches)
+        return self._exchange(patches, i, j, back=back)
 
     def _exchange(self, patches, i, j, back=False):
         raise NotImplementedError

@@ -6,6 +6,7 @@ import weakref
 import numpy as np
 
 from ..records import Patches
+from .base import cached_on
 from .sampling import sample_points
 
 
@@ -65,5 +66,4 @@ class PatchGeometry:
 
 def patch_geometry(patches: Patches) -> PatchGeometry:
     """The (cached) PatchGeometry of ``patches``."""
-    from .base import cached_on
     return cached_on(patches, "patch geometry", PatchGeometry)

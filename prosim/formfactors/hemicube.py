@@ -33,7 +33,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import FormFactorError, FormFactorMethod, quick
+from ..quick import quick
+from .base import Declared, FormFactorError, FormFactorMethod
 from .polygons import point_to_polygon
 from .sampling import sample_points, tangent_frames
 from .visibility import Visibility
@@ -84,6 +85,21 @@ class Hemicube(FormFactorMethod):
     name: ClassVar[str] = "hemicube"
     handles_occlusion: ClassVar[bool] = True
     sums_into_columns: ClassVar[bool] = True
+    compare_settings: ClassVar[tuple[dict, ...]] = (
+        {"resolution": 16}, {"resolution": 32}, {"resolution": 64}, {"resolution": 128},
+        {"resolution": 64, "sample_order": 2})
+    compare_quick_settings: ClassVar[tuple[dict, ...]] = (
+        {"resolution": 8}, {"resolution": 16}, {"resolution": 32})
+    bench_settings: ClassVar[tuple[dict, ...]] = (
+        {"resolution": 32}, {"resolution": 64}, {"resolution": 64, "sample_order": 2})
+    cost_family: ClassVar[str] = "hemicube"        # casts from each patch
+    declared: ClassVar[Declared] = Declared(
+        accurate_knobs={"resolution": 128, "sample_order": 3}, accurate_error=2e-3,
+        row_sum_error=1e-12, back_error=0.05, sampled_knobs={"sample_order": 4})
+
+    def declared_error(self) -> float:
+        """About a hemicube cell's delta form factor."""
+        return 1.5 / self.resolution ** 2
 
     def __post_init__(self):
         if not (isinstance(self.resolution, (int, np.integer)) and self.resolution >= 2

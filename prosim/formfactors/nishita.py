@@ -58,8 +58,9 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..quick import quick
 from .analytic import facing, unoccluded_exchange
-from .base import FormFactorError, PairwiseMethod, quick
+from .base import Declared, FormFactorError, PairwiseMethod
 from .geometry import patch_geometry
 from .occluders import Occluders, may_block
 from .raycast import RayCast
@@ -82,6 +83,21 @@ class Nishita(PairwiseMethod):
     # the shadowed pairs are a small part of each batch, and the silhouettes are shared by
     # a batch's pairs: batches of 40 000 take a quarter less time than of 20 000 (case (d))
     pairs_per_batch: ClassVar[int] = 40_000
+    compare_settings: ClassVar[tuple[dict, ...]] = ({"order": 2}, {"order": 3})
+    compare_quick_settings: ClassVar[tuple[dict, ...]] = ({"order": 2},)
+    bench_settings: ClassVar[tuple[dict, ...]] = (
+        {"order": 2}, {"order": 3}, {"order": 2, "side": "row", "tol": 1e-7},
+        {"order": 3, "side": "row"})
+    cost_family: ClassVar[str] = "analytic"        # integrates every pair
+    declared: ClassVar[Declared] = Declared(
+        accurate_knobs={},                         # nothing blocks: the analytic factors
+        accurate_error=1e-12, row_sum_error=1e-12,
+        back_error=0.05)        # backs a solid may block fall back to raycast
+
+    @property
+    def exact_unoccluded(self) -> bool:
+        """Pairs nothing blocks keep the analytic factors."""
+        return True
 
     def __post_init__(self):
         if not (isinstance(self.order, (int, np.integer)) and 1 <= self.order <= 16):
@@ -143,11 +159,10 @@ class Nishita(PairwiseMethod):
                   "fallback pairs": len(fall), "rays": 0}
         if len(fall):
             raycast = RayCast(samples=self.fallback_samples, seed=0)
-            values[:, live[fall]], c = raycast._exchange(patches, li[fall], lj[fall], back=back)
+            values[:, live[fall]], c = raycast.exchange(patches, li[fall], lj[fall], back=back)
             counts["rays"] = c["rays"]
         values = np.maximum(values, 0.0)
         return (values if own else values[0]), counts
-
 
     def _shadows(self, patches, solid, a, b, own):
         """What the solid (or a tuple of solids, all at once) hides of each pair (a, b),

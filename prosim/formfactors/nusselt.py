@@ -31,7 +31,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import FormFactorError, FormFactorMethod, quick
+from ..quick import quick
+from .base import Declared, FormFactorError, FormFactorMethod
 from .sampling import hashed_uniform, sample_points, tangent_frames
 from .visibility import Visibility
 
@@ -59,6 +60,21 @@ class Nusselt(FormFactorMethod):
 
     name: ClassVar[str] = "nusselt"
     handles_occlusion: ClassVar[bool] = True
+    compare_settings: ClassVar[tuple[dict, ...]] = (
+        {"points": 1, "rays": 1024}, {"points": 4, "rays": 256}, {"points": 4, "rays": 1024},
+        {"points": 4, "rays": 4096})
+    compare_quick_settings: ClassVar[tuple[dict, ...]] = ({"points": 1, "rays": 256},)
+    bench_settings: ClassVar[tuple[dict, ...]] = (
+        {"points": 1, "rays": 1024}, {"points": 4, "rays": 1024})
+    cost_family: ClassVar[str] = "hemicube"        # casts from each patch
+    tuning_ranges: ClassVar[dict[str, tuple[int, int]]] = {"points": (1, 16), "rays": (64, 8192)}
+    declared: ClassVar[Declared] = Declared(
+        accurate_knobs={"points": 64, "rays": 1024}, accurate_error=2e-2,
+        row_sum_error=1e-12, back_error=0.05, sampled_knobs={"points": 16})
+
+    def declared_error(self) -> float:
+        """The stratified rays' rays^-3/4, twice (for the reciprocal pair)."""
+        return 2 * self.rays ** -0.75
 
     def __post_init__(self):
         for knob in ("points", "rays"):

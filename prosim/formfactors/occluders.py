@@ -29,7 +29,9 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, QhullError
 
 from ..records import Patches
+from .base import cached_on
 from .geometry import patch_geometry
+from .sampling import tangent_frames
 
 
 @dataclass(frozen=True)
@@ -72,7 +74,6 @@ class Occluders:
     @classmethod
     def of(cls, patches: Patches) -> "Occluders":
         """The (cached) classification of ``patches``."""
-        from .base import cached_on
         return cached_on(patches, "occluders", _classify)
 
 
@@ -186,8 +187,6 @@ def _edges(polygons, scale):
 def _face_polygon(points, normal):
     """The convex polygon (k, 3) spanned by coplanar points, counter-clockwise about
     ``normal``, without the points along its edges."""
-    from .sampling import tangent_frames
-
     frame = tangent_frames(normal[None])[0]
     uv = (points - points.mean(axis=0)) @ frame[:2].T
     hull = ConvexHull(uv)

@@ -31,8 +31,9 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..quick import quick
 from .analytic import unoccluded_exchange
-from .base import FormFactorError, PairwiseMethod, quick
+from .base import Declared, FormFactorError, PairwiseMethod
 from .polygons import point_to_point
 from .sampling import hashed_uniform, stratified_points
 from .visibility import Visibility
@@ -48,6 +49,19 @@ class RayCast(PairwiseMethod):
 
     name: ClassVar[str] = "raycast"
     handles_occlusion: ClassVar[bool] = True
+    compare_settings: ClassVar[tuple[dict, ...]] = (
+        {"samples": 4}, {"samples": 16}, {"samples": 64})
+    compare_quick_settings: ClassVar[tuple[dict, ...]] = ({"samples": 4},)
+    bench_settings: ClassVar[tuple[dict, ...]] = ({"samples": 4}, {"samples": 16})
+    cost_family: ClassVar[str] = "analytic"        # integrates every pair
+    declared: ClassVar[Declared] = Declared(
+        accurate_knobs={"samples": 16},            # nothing blocks inside an empty cube
+        accurate_error=1e-12, row_sum_error=1e-12, back_error=0.05)
+
+    @property
+    def exact_unoccluded(self) -> bool:
+        """Exact where nothing blocks with the ``"visibility"`` estimator only."""
+        return self.estimator == "visibility"
 
     def __post_init__(self):
         if not (isinstance(self.samples, (int, np.integer)) and self.samples >= 1):

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..records import Patches
+from .base import cached_on
 
 
 class Visibility:
@@ -38,7 +39,6 @@ class Visibility:
     @classmethod
     def of(cls, patches: Patches) -> "Visibility":
         """The (cached) intersector for ``patches``: building it costs a BVH."""
-        from .base import cached_on
         return cached_on(patches, "visibility", cls)
 
     def first_patch(self, origins: np.ndarray, directions: np.ndarray,

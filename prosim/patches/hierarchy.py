@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import MeshError
+from ..geometry import corner_edges, polygon_geometry
 from ..records import Patches
 
 
@@ -251,8 +252,6 @@ class Hierarchy:
 
     def longest_edges(self) -> np.ndarray:
         """(N,) float: every node's longest edge."""
-        from ..records import corner_edges
-
         ends = self.vertices[np.maximum(corner_edges(self.corners), 0)]      # (N, 4, 2, 3)
         lengths = np.linalg.norm(ends[:, :, 1] - ends[:, :, 0], axis=2)
         return np.where(self.corners >= 0, lengths, 0.0).max(axis=1)
@@ -261,8 +260,6 @@ class Hierarchy:
         """(m',) int: for each leaf of ``finer`` (a hierarchy of the same patches split at
         least wherever this one is, such as a finer uniform mesh), the position in
         ``self.leaves`` of the element that contains it."""
-        from ..records import polygon_geometry
-
         if finer.patches is not self.patches:
             raise MeshError("locate: the two hierarchies must be built on the same patches")
         position = np.full(len(self.corners), -1)
@@ -292,8 +289,6 @@ class Hierarchy:
     def _inside(self, nodes, points, normals) -> np.ndarray:
         """(p,) float: how far inside node ``nodes[i]``'s polygon ``points[i]`` lies (its
         least distance to an edge's line, in the plane; negative outside)."""
-        from ..records import corner_edges
-
         ends = self.vertices[np.maximum(corner_edges(self.corners[nodes]), 0)]  # (p, 4, 2, 3)
         edge = ends[:, :, 1] - ends[:, :, 0]
         side = np.einsum("pkx,px->pk", np.cross(edge, points[:, None] - ends[:, :, 0]),
@@ -322,7 +317,6 @@ class Hierarchy:
 
     def areas(self) -> np.ndarray:
         """(N,) float: every node's area."""
-        from ..records import polygon_geometry
         return polygon_geometry(self.vertices, self.corners)[1]
 
 
@@ -366,8 +360,6 @@ def _match(tree: Hierarchy, pool: np.ndarray, nodes: np.ndarray) -> np.ndarray:
     """For each node, the position in ``pool`` of the node of the twin patch with the same
     centroid (sheets split alike on both sides)."""
     from scipy.spatial import cKDTree
-
-    from ..records import polygon_geometry
     centroids = polygon_geometry(tree.vertices, tree.corners)[2]
     p = tree.patches
     want = p.twin[tree.patch[nodes]]

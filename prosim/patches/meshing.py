@@ -13,13 +13,14 @@
 from __future__ import annotations
 
 import dataclasses
-import os
 
 import numpy as np
 
 from ..errors import MeshError
+from ..geometry import merge_close_points
 from ..polygons import point_inside, signed_area
-from ..records import Patches, Scene, merge_close_points
+from ..quick import quick
+from ..records import Patches, Scene
 from .regions import Chain, Region, find_regions, imprint
 
 MAX_ROUNDS = 8
@@ -31,7 +32,7 @@ MERGE_MAX_ANGLE_DEV = 45.0  # degrees from 90 at every corner of a merged quad
 def default_max_edge(scene: Scene) -> float:
     """A twelfth of the scene's largest dimension (a sixth with PROSIM_QUICK=1)."""
     size = float(np.ptp(scene.vertices, axis=0).max())
-    return size / (6 if os.environ.get("PROSIM_QUICK") == "1" else 12)
+    return size / (6 if quick() else 12)
 
 
 def make_patches(scene: Scene, max_edge: float | None = None, min_angle: float = 20.0,

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..geometry import union_find
 from ..polygons import signed_area
 from ..records import Scene
 
@@ -69,13 +70,6 @@ class Chain:
     params: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
-def _find(parent, i):
-    while parent[i] != i:
-        parent[i] = parent[parent[i]]
-        i = parent[i]
-    return i
-
-
 def find_regions(scene: Scene):
     """Split a scene surface into planar regions and the chains between them.
 
@@ -102,9 +96,9 @@ def find_regions(scene: Scene):
     same = np.all(sk[1:] == sk[:-1], axis=1)
     pairs = np.stack([order[:-1][same], order[1:][same]], axis=1)  # manifold: at most 2 each
 
-    # union coplanar neighbours of one material
-    parent = list(range(len(T)))
+    # join coplanar neighbours of one material; regions are numbered by their first triangle
     material = scene.triangle_material
+    joined = []
     for h1, h2 in pairs:
         s, t = tri_of[h1], tri_of[h2]
         if material[s] != material[t]:
@@ -116,10 +110,8 @@ def find_regions(scene: Scene):
             if np.abs((V[T[t]] - V[T[s][0]]) @ normal[s]).max() > eps or \
                np.abs((V[T[s]] - V[T[t][0]]) @ normal[t]).max() > eps:
                 continue
-        rs, rt = _find(parent, s), _find(parent, t)
-        if rs != rt:
-            parent[max(rs, rt)] = min(rs, rt)
-    roots = np.array([_find(parent, i) for i in range(len(T))])
+        joined.append((s, t))
+    roots = union_find(len(T), joined)
     _, triangle_region = np.unique(roots, return_inverse=True)
     triangle_region = triangle_region.ravel()
 

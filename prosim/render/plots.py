@@ -13,11 +13,12 @@ from typing import Mapping
 import numpy as np
 
 from ..records import Camera, Solution
-from .tonemap import KEY, LUMINANCE, auto_exposure, weighted_percentile
+from ..photometry import auto_exposure, luminance_errors, weighted_percentile
 from .views import render
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot, drawing off screen (the Agg backend: no display needed)."""
     import matplotlib
     matplotlib.use("Agg")          # off screen: no display needed
     import matplotlib.pyplot as plt
@@ -35,7 +36,7 @@ def convergence_plot(solutions, filename, key: str = "residual") -> None:
     against seconds, log scale; ``solutions`` is a Solution or a mapping name -> Solution."""
     if key not in ("residual", "unshot"):
         raise ValueError(f"key is {key!r}; 'residual' or 'unshot'")
-    plt = _pyplot()
+    plt = pyplot()
     figure, axes = plt.subplots(figsize=(6, 3.6), dpi=100)
     for name, solution in _named(solutions).items():
         values = np.asarray(solution.history[key], float)
@@ -53,20 +54,6 @@ def convergence_plot(solutions, filename, key: str = "residual") -> None:
     plt.close(figure)
 
 
-def luminance_errors(radiosity: np.ndarray, reference: Solution,
-                     pictured: bool = False) -> np.ndarray:
-    """(n,) |L - L_ref| / L_white per patch: L the luminance of a radiosity (n, 3) on the
-    reference's patches, L_white the luminance that the reference's exposure shows near
-    white (the bright end of the lit surfaces, not a lamp). ``pictured``: both luminances
-    first clipped at the picture's white (1 / exposure), above which a picture shows no
-    difference."""
-    exposure = auto_exposure(reference.patches, reference.radiosity)
-    mine, theirs = np.asarray(radiosity) @ LUMINANCE, reference.radiosity @ LUMINANCE
-    if pictured:
-        mine, theirs = np.minimum(mine, 1 / exposure), np.minimum(theirs, 1 / exposure)
-    return np.abs(mine - theirs) / (KEY / exposure)
-
-
 def error_plot(solutions, reference: Solution, filename) -> dict:
     """Error against time: for each solution (a Solution or a mapping name -> Solution, solved
     with ``keep_states=True``), the area-weighted RMS of |L - L_ref| / L_white over its
@@ -74,7 +61,7 @@ def error_plot(solutions, reference: Solution, filename) -> dict:
     :func:`comparison`). Returns name -> (seconds (s,), errors (s,))."""
     weights = reference.patches.areas / reference.patches.areas.sum()
     curves = {}
-    plt = _pyplot()
+    plt = pyplot()
     figure, axes = plt.subplots(figsize=(6, 3.6), dpi=100)
     for name, solution in _named(solutions).items():
         if not solution.states:
@@ -119,7 +106,7 @@ def comparison(solutions: Mapping[str, Solution], reference: Solution, filename,
     # the colour scale ends at the worst 98th percentile by area (a few patches at a lamp
     # would leave the rest black); the largest error is in each map's title
     top = max(weighted_percentile(e, patches.areas, 98) for e in errors.values()) or 1e-12
-    plt = _pyplot()
+    plt = pyplot()
     figure, grid = plt.subplots(2, len(solutions), squeeze=False, dpi=100,
                                 figsize=(size[0] / 100 * len(solutions), 2 * size[1] / 100 + 0.6))
     summary = {}

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..records import Camera, Patches
-from .views import _pyvista
+from .views import pyvista
 
 
 def material_colours(patches: Patches) -> np.ndarray:
@@ -27,7 +27,7 @@ def preview(patches: Patches, camera: Camera, filename, size=(800, 600), edges: 
     size : (2,) int, pixels
     edges : bool, draw the patch edges
     """
-    pv = _pyvista()
+    pv = pyvista()
     mesh = patches.to_pyvista()
     mesh.cell_data["colour"] = (material_colours(patches) * 255).astype(np.uint8)
     plotter = pv.Plotter(off_screen=True, window_size=list(size))

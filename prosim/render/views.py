@@ -7,7 +7,7 @@ Nothing is lit at display time: each surface shows its own radiosity, tone-mappe
 Shadings
 --------
 ``gouraud``
-    Vertex radiosities (:mod:`prosim.render.vertices`) interpolated across each patch:
+    Vertex radiosities (:mod:`prosim.patches.smoothing`) interpolated across each patch:
     linearly on triangles, bilinearly on quads (each quad drawn as a grid of
     ``subdivisions`` x ``subdivisions`` cells whose corners carry the bilinear values, since
     the graphics card would split it into two linear triangles).
@@ -20,14 +20,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..photometry import LUMINANCE, auto_exposure, weighted_percentile
 from ..records import Camera, Patches, Solution
-from .tonemap import LUMINANCE, auto_exposure, tone_map, weighted_percentile
-from .vertices import vertex_radiosity
+from ..scene.environment import default_camera
+from .tonemap import tone_map
+from ..patches.smoothing import vertex_radiosity
 
 SHADINGS = ("gouraud", "flat")
 
 
-def _pyvista():
+def pyvista():
+    """The pyvista module, set to draw off screen (an ImportError with the install hint
+    where it is missing)."""
     import warnings
 
     # pyvista loads pooch, whose tqdm.auto warns in a notebook without ipywidgets (every
@@ -126,7 +130,7 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
         raise ValueError(f"{len(cameras)} cameras and {len(series)} radiosities: give one of "
                          "each per frame, or a single one to repeat")
     cameras = [c or patches.camera or _default_camera(patches) for c in cameras]
-    pv = _pyvista()
+    pv = pyvista()
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
     meshes = []                                  # (mesh, field, how its values are made)
     if shading == "gouraud":
@@ -233,7 +237,6 @@ def pixels(camera: Camera, size, points: np.ndarray) -> np.ndarray:
 
 
 def _default_camera(patches: Patches) -> Camera:
-    from ..scene.environment import default_camera
     return default_camera(patches.vertices)
 
 

@@ -33,8 +33,8 @@ import math
 
 import numpy as np
 
+from ..geometry import merge_close_points
 from ..polygons import fill
-from ..records import merge_close_points
 
 ANGULAR_DEFLECTION = 0.35   # radians, the largest angle one facet may span
 TRANSITION_HEIGHT = 0.87    # height of a count-halving band, in segment lengths (equilateral)

@@ -10,6 +10,7 @@ from pathlib import Path
 from ..errors import SceneError
 from ..records import Scene
 from .environment import Environment
+from .toml_format import environment_from_toml
 
 SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
 
@@ -67,7 +68,6 @@ def load_environment(name_or_path, **params) -> Environment:
     """Run a scene file and return its Environment (before the booleans are evaluated)."""
     path = resolve(name_or_path)
     if path.suffix == ".toml":
-        from .toml_format import environment_from_toml
         return environment_from_toml(path, **params)
     spec = importlib.util.spec_from_file_location(f"prosim_scene_{path.stem}", path)
     module = importlib.util.module_from_spec(spec)

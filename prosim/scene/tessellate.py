@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SceneError
-from ..records import merge_close_points
+from ..geometry import merge_close_points
 from .faceting import ANGULAR_DEFLECTION, facet_solid
 
 

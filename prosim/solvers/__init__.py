@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 
+from ..formfactors import get_method
 from ..memory import check_room
 from ..records import FormFactors, Patches, Solution
 from ..registry import instantiate
@@ -19,6 +20,7 @@ from .southwell import Southwell
 
 SOLVERS: dict[str, type[Solver]] = {cls.name: cls for cls in (
     Jacobi, GaussSeidel, Southwell, ProgressiveRefinement, Direct, ConjugateGradient)}
+EXACT_SOLVE_TOL = 1e-10      # what exact_solution's conjugate gradients reach: nothing visible
 DIRECT_LIMIT = 2000          # patches: LU is exact and under a second here; above, n^3 loses
 SLOW_BOUND = 0.95            # spectral bound above which Jacobi's steps (ln tol / ln bound)
                              # lose to conjugate gradients' (about the square root of that)
@@ -49,7 +51,6 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
         Keep every step's radiosities (for animations).
     """
     if isinstance(method, str):
-        from ..formfactors import get_method
         method = get_method(method)
     problem = make_problem(patches, form_factors, method)
     why = None
@@ -71,6 +72,15 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
     if why is None:
         return solution
     return dataclasses.replace(solution, parameters={**solution.parameters, "auto": why})
+
+
+def exact_solution(patches: Patches, form_factors: FormFactors) -> Solution:
+    """The solution of the factors' system to rounding, as references are made: LU up to
+    DIRECT_LIMIT patches; above, where LU's n^3 would dominate, conjugate gradients to a
+    relative residual of EXACT_SOLVE_TOL."""
+    if patches.n <= DIRECT_LIMIT:
+        return solve(patches, form_factors, "direct")
+    return solve(patches, form_factors, "cg", tol=EXACT_SOLVE_TOL, max_steps=100_000)
 
 
 def choose(problem: Problem, free_bytes: int | None = None) -> tuple[str, dict, str]:
@@ -107,5 +117,5 @@ def choose(problem: Problem, free_bytes: int | None = None) -> tuple[str, dict, 
         "stored rows, no copy"
 
 
-__all__ = ["solve", "choose", "get_solver", "make_problem", "SOLVERS", "Solver", "SolverError",
+__all__ = ["solve", "exact_solution", "choose", "get_solver", "make_problem", "SOLVERS", "Solver", "SolverError",
            "Problem", "Solution"]

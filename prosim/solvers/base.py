@@ -13,16 +13,16 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
-from ..errors import ProsimError
+from ..errors import SolverError
+from ..formfactors.base import FormFactorMethod
 from ..records import FormFactors, Patches, Solution
 
-
-class SolverError(ProsimError):
-    """A solver cannot solve the problem it was given."""
+# the tolerances ``prosim compare`` sweeps an iterative solver over
+COMPARE_TOLERANCES = (1e-2, 1e-3, 1e-4, 1e-6, 1e-8)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -38,7 +38,7 @@ class Problem:
         F, when stored (progressive refinement can do without it).
     back : (n, n) float or None
         T, the transmission factors (rows of non-transmitting patches are zero).
-    method : form-factor method or None
+    method : FormFactorMethod or None
         Gives rows on demand when ``matrix`` is None.
     """
 
@@ -49,7 +49,7 @@ class Problem:
     areas: np.ndarray
     matrix: np.ndarray | None
     back: np.ndarray | None
-    method: Any = None
+    method: FormFactorMethod | None = None
 
     @property
     def n(self) -> int:
@@ -66,9 +66,11 @@ class Problem:
         return k
 
     def residual(self, radiosity: np.ndarray) -> np.ndarray:
-        """(n, 3): E + K B - B."""
-        from .kernels import residual
-        return residual(self, radiosity)
+        """(n, 3) E + K B - B, without forming K."""
+        out = self.emission + self.reflectance * (self.matrix @ radiosity) - radiosity
+        if self.back is not None:
+            out = out + self.transmittance * (self.back @ radiosity)
+        return out
 
     def spectral_bound(self) -> float:
         """The spectral radius of K, or an upper bound on it: the largest row sum, and where
@@ -129,11 +131,18 @@ def make_problem(patches: Patches, form_factors: FormFactors | None, method=None
 
 @dataclasses.dataclass(frozen=True)
 class Solver:
-    """Base class: a frozen dataclass of knobs with init/step/done."""
+    """Base class: a frozen dataclass of knobs with init/step/done.
+
+    Class attributes: ``name`` (the registry key), ``kind`` (direct, gathering or
+    shooting), ``needs_matrix`` (False: works from rows on demand) and
+    ``compare_tolerances``, the tolerances ``prosim compare`` solves at ((None,): one
+    exact solve).
+    """
 
     name: ClassVar[str] = ""
-    kind: ClassVar[str] = "gathering"     # direct, gathering or shooting
+    kind: ClassVar[str] = "gathering"
     needs_matrix: ClassVar[bool] = True
+    compare_tolerances: ClassVar[tuple] = COMPARE_TOLERANCES
 
     def init(self, problem: Problem) -> dict:
         raise NotImplementedError

@@ -18,6 +18,7 @@ from .base import Solver
 class Direct(Solver):
     name: ClassVar[str] = "direct"
     kind: ClassVar[str] = "direct"
+    compare_tolerances: ClassVar[tuple] = (None,)
 
     def matrix_copies(self, problem):
         return 2     # at its peak with coloured bands (prosim bench solvers); 1 when grey

@@ -9,14 +9,31 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from .base import Solver
-from .kernels import SweepSolver
+from .kernels import SweepSolver, kernel, residual
+
+
+@kernel()
+def gauss_seidel_sweep(device, b):
+    """One sweep, in place, patch by patch: B_i <- E_i + sum_j K_ij B_j (K_ii = 0).
+    ``b`` : (n, 3); returns the new radiosity and its residual."""
+    import jax
+
+    rho, tau, f = device["reflectance"], device["transmittance"], device["factors"]
+
+    def body(i, b):
+        gathered = rho[i] * (f[i] @ b)
+        if "back" in device:
+            gathered = gathered + tau[i] * (device["back"][i] @ b)
+        return b.at[i].set(device["emission"][i] + gathered)
+    b = jax.lax.fori_loop(0, b.shape[0], body, b)
+    return b, residual(device, b)
 
 
 @dataclass(frozen=True)
-class GaussSeidel(SweepSolver, Solver):
+class GaussSeidel(SweepSolver):
     name: ClassVar[str] = "gauss_seidel"
     kind: ClassVar[str] = "gathering"
-
-    kernel: ClassVar[str] = "gauss_seidel"
     rate: ClassVar[float] = 2.0
+
+    def sweep(self, device, b, r):
+        return gauss_seidel_sweep(device, b)     # a sweep makes its own residual

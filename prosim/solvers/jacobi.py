@@ -10,14 +10,21 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from .base import Solver
-from .kernels import SweepSolver
+from .kernels import SweepSolver, gather, kernel
+
+
+@kernel()
+def jacobi_step(device, b, r):
+    """B' = E + K B = B + r, and its residual E + K B' - B' = K r: one product per step
+    (the residual returned is the new iterate's own). ``b``, ``r`` : (n, 3)."""
+    return b + r, gather(device, r)
 
 
 @dataclass(frozen=True)
-class Jacobi(SweepSolver, Solver):
+class Jacobi(SweepSolver):
     name: ClassVar[str] = "jacobi"
     kind: ClassVar[str] = "gathering"
-
-    kernel: ClassVar[str] = "jacobi"
     rate: ClassVar[float] = 1.0
+
+    def sweep(self, device, b, r):
+        return jacobi_step(device, b, r)

@@ -35,7 +35,28 @@ from typing import ClassVar
 import numpy as np
 
 from .base import Solver, SolverError
-from .kernels import call, device_arrays
+from .kernels import device_arrays, kernel
+
+
+@kernel()
+def shoot(device, b, unshot, count):
+    """``count`` shots, each by the patch with the most unshot power: patch j receives
+    F_ji dB_i = (A_i / A_j) F_ij dB_i (reciprocity), and T_ji dB_i (row i of T^T).
+    ``b``, ``unshot`` : (n, 3); returns them after the shots."""
+    import jax
+    import jax.numpy as jnp
+
+    rho, tau, a = device["reflectance"], device["transmittance"], device["areas"]
+
+    def body(_, carry):
+        b, unshot = carry
+        i = jnp.argmax(a * unshot.sum(axis=1))
+        shot = unshot[i]
+        gain = rho * (a[i] / a * device["factors"][i])[:, None] * shot
+        if "back_transposed" in device:
+            gain = gain + tau * device["back_transposed"][i][:, None] * shot
+        return b + gain, (unshot + gain).at[i].set(0.0)
+    return jax.lax.fori_loop(0, count, body, (b, unshot))
 
 
 @dataclass(frozen=True)
@@ -60,16 +81,16 @@ class ProgressiveRefinement(Solver):
         b = problem.emission.copy()
         state = {"radiosity": b, "residual": b.copy(), "shots": 0}
         if problem.matrix is not None and self.device:   # the shots of a step: one compiled loop
-            state["device"] = device_arrays(problem, ("f", "tt"))
+            state["device"] = device_arrays(problem, ("factors", "back_transposed"))
             return self._with_display(problem, state)
-        transmits = np.flatnonzero(problem.transmittance.max(axis=1) > 0)
-        if len(transmits) and problem.back is None:
+        transmitting = np.flatnonzero(problem.transmittance.max(axis=1) > 0)
+        if len(transmitting) and problem.back is None:
             if problem.method is None:
                 raise SolverError("transmitting patches need back factors or a method")
-            back = np.stack([problem.method.back_row(problem.patches, i) for i in transmits])
+            back = np.stack([problem.method.back_row(problem.patches, i) for i in transmitting])
         else:
-            back = None if problem.back is None else problem.back[transmits]
-        state["transmits"], state["back_rows"] = transmits, back
+            back = None if problem.back is None else problem.back[transmitting]
+        state["transmitting"], state["back_rows"] = transmitting, back
         state["cache"] = OrderedDict()
         state["irradiance"] = np.zeros_like(b)     # what the shots delivered: F B, gathered
         return self._with_display(problem, state)
@@ -90,8 +111,8 @@ class ProgressiveRefinement(Solver):
 
     def step(self, problem, state):
         if "device" in state:
-            b, unshot = call("shoot", state["device"], state["radiosity"], state["residual"],
-                             self.shots_per_step)
+            b, unshot = shoot(state["device"], state["radiosity"], state["residual"],
+                              self.shots_per_step)
             new = {**state, "radiosity": np.asarray(b), "residual": np.asarray(unshot),
                    "shots": state["shots"] + self.shots_per_step}
             return self._with_display(problem, new)
@@ -107,8 +128,8 @@ class ProgressiveRefinement(Solver):
             row = self._row(problem, state, i)
             received = (areas[i] / areas * row)[:, None] * shot[None, :]          # F_ji dB_i
             gain = rho * received
-            if len(state["transmits"]):
-                t = state["transmits"]
+            if len(state["transmitting"]):
+                t = state["transmitting"]
                 # T_ji for the transmitting j: from their stored back rows, column i
                 gain[t] += tau[t] * state["back_rows"][:, i][:, None] * shot[None, :]
             b += gain

@@ -20,7 +20,27 @@ from typing import ClassVar
 import numpy as np
 
 from .base import Solver, SolverError
-from .kernels import call, device_arrays, residual
+from .kernels import device_arrays, kernel
+
+
+@kernel()
+def relax(device, b, r, count):
+    """``count`` relaxations of the patch with the most residual power: B_i += r_i,
+    r_j += K_ji r_i (the column i of K: row i of F^T and T^T). ``b``, ``r`` : (n, 3)."""
+    import jax
+    import jax.numpy as jnp
+
+    rho, tau = device["reflectance"], device["transmittance"]
+
+    def body(_, carry):
+        b, r = carry
+        i = jnp.argmax(device["areas"] * jnp.abs(r).sum(axis=1))
+        delta = r[i]
+        spread = rho * device["factors_transposed"][i][:, None] * delta
+        if "back_transposed" in device:
+            spread = spread + tau * device["back_transposed"][i][:, None] * delta
+        return b.at[i].add(delta), (r + spread).at[i].set(0.0)
+    return jax.lax.fori_loop(0, count, body, (b, r))
 
 
 @dataclass(frozen=True)
@@ -39,13 +59,12 @@ class Southwell(Solver):
 
     def init(self, problem):
         b = problem.emission.copy()
-        # the columns of F (and T) are what a relaxation spreads: kept contiguous (F^T)
-        return {"radiosity": b, "residual": residual(problem, b),
-                "device": device_arrays(problem, ("ft", "tt"))}
+        return {"radiosity": b, "residual": problem.residual(b),
+                "device": device_arrays(problem, ("factors_transposed", "back_transposed"))}
 
     def step(self, problem, state):
-        b, r = call("southwell", state["device"], state["radiosity"], state["residual"],
-                    self.per_step or problem.n)
+        b, r = relax(state["device"], state["radiosity"], state["residual"],
+                     self.per_step or problem.n)
         return {**state, "radiosity": np.asarray(b), "residual": np.asarray(r)}
 
     def steps_needed(self, problem, tol):

@@ -3,9 +3,10 @@ import numpy as np
 import pytest
 
 import prosim
-from prosim.adaptive import element_factors, substructure
+from prosim.adaptive import substructure
 from prosim.errors import MeshError
 from prosim.formfactors import get_method
+from prosim.formfactors.elements import element_factors
 from prosim.patches.hierarchy import Hierarchy
 
 
@@ -54,16 +55,16 @@ def test_a_node_is_the_area_weighted_mean_of_its_children(pyramid):
 def test_substructuring_in_a_furnace_and_its_consistency():
     furnace = prosim.make_patches(prosim.load_scene("furnace"), max_edge=0.5)
     result = substructure(Hierarchy.of(furnace).uniform(1), "analytic")
-    assert np.allclose(result.elements.radiosity, 1 / (1 - 0.5), rtol=1e-9)
+    assert np.allclose(result.element_solution.radiosity, 1 / (1 - 0.5), rtol=1e-9)
     # the patches' radiosity is the area mean of their elements' (exactly, by construction)
     pyramid = prosim.make_patches(prosim.load_scene("hollow_pyramid"), max_edge=0.8)
     tree = Hierarchy.of(pyramid).uniform(1)
     result = substructure(tree, get_method("hemicube", resolution=16))
-    mean = tree.node_values(result.elements.radiosity)[:pyramid.n]
-    assert np.allclose(mean, result.patches.radiosity, rtol=1e-10)
-    walls = result.elements.patches.material == \
+    mean = tree.node_values(result.element_solution.radiosity)[:pyramid.n]
+    assert np.allclose(mean, result.patch_solution.radiosity, rtol=1e-10)
+    walls = result.element_solution.patches.material == \
         [m.name for m in pyramid.materials].index("walls")
-    assert result.elements.radiosity[walls].min() > 0       # through the sheet, as before
+    assert result.element_solution.radiosity[walls].min() > 0       # through the sheet, as before
     # element factors to whole patches do not depend on how the receivers are cut
     finer = tree.subdivide(tree.leaves[tree.patch[tree.leaves] != 0])
     analytic = get_method("analytic")
@@ -87,8 +88,8 @@ def test_refining_splits_where_the_light_changes_and_nowhere_else():
     # the elements left whole that max_depth would let split (in four, or halved as the
     # loop would halve them) are those across which the light hardly changes
     from prosim.adaptive import split_axes
-    final = refined.result.elements
-    from prosim.render.tonemap import KEY, auto_exposure
+    final = refined.result.element_solution
+    from prosim.photometry import KEY, auto_exposure
     white = KEY / auto_exposure(final.patches, final.radiosity)
     step = np.where(split_axes(tree, final.radiosity, white) < 0, 1.0, 0.5)
     coarse = tree.depths()[tree.leaves] + step <= 2
@@ -114,7 +115,7 @@ def _edge_value(points, values, ring, x):
 
 
 def test_gouraud_is_continuous_where_split_elements_meet_whole_ones():
-    from prosim.render.vertices import vertex_radiosity
+    from prosim.patches.smoothing import vertex_radiosity
 
     furnace = prosim.make_patches(prosim.load_scene("furnace"), max_edge=0.5)
     tree = Hierarchy.of(furnace).uniform(1)
@@ -168,12 +169,12 @@ def test_adaptive_results_converge_to_the_uniform_reference_as_the_threshold_fal
     method = get_method("hemicube", resolution=16)
     fine = 0.2
     reference = Hierarchy.of(room).until(fine)
-    exact = substructure(reference, method).elements.radiosity
+    exact = substructure(reference, method).element_solution.radiosity
     errors, counts = [], []
     for threshold in thresholds:
         refined = refine(room, method, threshold=threshold, max_depth=64, min_edge=fine,
                          criterion=criterion)
-        errors.append(mesh_error(refined.hierarchy, refined.result.elements.radiosity,
+        errors.append(mesh_error(refined.hierarchy, refined.result.element_solution.radiosity,
                                  reference, exact))
         counts.append(len(refined.hierarchy.leaves))
     rms, top = np.array(errors).T
@@ -182,17 +183,17 @@ def test_adaptive_results_converge_to_the_uniform_reference_as_the_threshold_fal
     # with no threshold left, the mesh is the reference's wherever a picture could show a
     # difference, and so is the light, but for the hemicube's ties (a ray through an edge
     # hits either side: the trees order them apart)
-    from prosim.render.tonemap import KEY, auto_exposure
+    from prosim.photometry import KEY, auto_exposure
     white = KEY / auto_exposure(reference.elements(), exact)
-    shown = mesh_error(refined.hierarchy, refined.result.elements.radiosity, reference, exact,
-                       clip=white)
+    shown = mesh_error(refined.hierarchy, refined.result.element_solution.radiosity, reference,
+                       exact, clip=white)
     if criterion == "max":
         assert counts[-1] == len(reference.leaves) and rms[-1] < 1e-4 and top[-1] < 2e-3
         assert shown[0] < 1e-4 and shown[1] < 2e-3
     else:
         # rms leaves whole only what shows as white all over (the reference's light there
         # is at or above white everywhere)...
-        from prosim.render.tonemap import LUMINANCE
+        from prosim.photometry import LUMINANCE
         owner = refined.hierarchy.locate(reference)
         whole = np.flatnonzero(np.bincount(owner) > 1)
         assert counts[-1] <= len(reference.leaves)
@@ -226,7 +227,7 @@ def test_the_far_field_bound_holds_and_skipping_by_it_changes_no_factor():
     """F from a point to a polygon of area A whose nearest point is d away is at most
     A / (pi d^2): ``_exact_where_visible`` computes no exact factor where that (or facing
     away) says it cannot be chosen. Checked against Lambert's formula on every pair."""
-    from prosim.adaptive import _circumradii, _exact_where_visible
+    from prosim.formfactors.elements import _circumradii, _exact_where_visible
     from prosim.formfactors.polygons import point_to_polygon
 
     patches = prosim.make_patches(prosim.load_scene("cornell_box"), max_edge=0.35)
@@ -310,7 +311,7 @@ def test_substructuring_through_a_solid_transmitting_shell():
     plain = prosim.solve(finer, prosim.form_factors(finer, "hemicube", resolution=32), "jacobi")
     result = substructure(Hierarchy.of(shell).uniform(1), method)
     walls = [m.name for m in shell.materials].index("walls")
-    fine = result.elements
+    fine = result.element_solution
 
     def wall_mean(solution):
         on = solution.patches.material == walls
@@ -327,8 +328,8 @@ def test_substructuring_through_a_solid_transmitting_shell():
         assert len(refined.hierarchy.leaves) > shell.n
         afresh = substructure(refined.hierarchy, method)
         assert np.abs(afresh.element_back_factors).sum() > 0
-        assert wall_mean(refined.result.elements) == \
-            pytest.approx(wall_mean(afresh.elements), rel=1e-4)
+        assert wall_mean(refined.result.element_solution) == \
+            pytest.approx(wall_mean(afresh.element_solution), rel=1e-4)
 
 
 def test_halving_quads_conserves_area_shares_midpoints_and_halves_sheets_alike(pyramid):

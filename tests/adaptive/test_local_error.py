@@ -3,12 +3,13 @@ import numpy as np
 import pytest
 
 import prosim
-from prosim.adaptive import direct_light, emitter_factors, local_error, refine
+from prosim.adaptive import direct_light, local_error, refine
 from prosim.errors import MeshError
 from prosim.formfactors.closed_forms import element_to_rectangle
+from prosim.formfactors.elements import emitter_factors
 from prosim.patches.hierarchy import Hierarchy
+from prosim.photometry import LUMINANCE
 from prosim.records import Patches
-from prosim.render.tonemap import LUMINANCE
 from prosim.scene import Material
 
 GREY = Material("grey", reflectance=(0.5, 0.5, 0.5))
@@ -85,23 +86,23 @@ def test_the_rms_criterion_adds_nothing_in_uniform_light_and_refuses_unknown_cri
 def test_the_rms_criterion_spends_fewer_elements_than_uniform_for_the_same_rms():
     from prosim.adaptive import mesh_error, substructure
     from prosim.formfactors import get_method
-    from prosim.render.tonemap import KEY, auto_exposure
+    from prosim.photometry import KEY, auto_exposure
 
     patches = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
     method = get_method("hemicube", resolution=16)
     root = Hierarchy.of(patches)
     reference = root.until(0.05)
-    exact = substructure(reference, method).elements.radiosity
+    exact = substructure(reference, method).element_solution.radiosity
     white = KEY / auto_exposure(reference.elements(), exact)
 
     def flat_rms(tree, radiosity):
         return mesh_error(tree, radiosity, reference, exact, "flat", white)[0]
 
     uniform = root.until(0.2)
-    uniform_rms = flat_rms(uniform, substructure(uniform, method).elements.radiosity)
+    uniform_rms = flat_rms(uniform, substructure(uniform, method).element_solution.radiosity)
     by_rms = refine(patches, method, threshold=2e-3, max_depth=64, min_edge=0.1,
                     criterion="rms")
-    assert flat_rms(by_rms.hierarchy, by_rms.result.elements.radiosity) < uniform_rms
+    assert flat_rms(by_rms.hierarchy, by_rms.result.element_solution.radiosity) < uniform_rms
     assert len(by_rms.hierarchy.leaves) < len(uniform.leaves) / 1.5
 
 
@@ -151,19 +152,19 @@ def test_split_axes_halves_across_the_one_direction_the_light_changes_along():
 def test_halving_across_the_change_spends_fewer_elements_than_four_way_splits():
     from prosim.adaptive import mesh_error, substructure
     from prosim.formfactors import get_method
-    from prosim.render.tonemap import KEY, auto_exposure
+    from prosim.photometry import KEY, auto_exposure
 
     patches = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.7)
     method = get_method("hemicube", resolution=16)
     reference = Hierarchy.of(patches).until(0.05)
-    exact = substructure(reference, method).elements.radiosity
+    exact = substructure(reference, method).element_solution.radiosity
     white = KEY / auto_exposure(reference.elements(), exact)
     for threshold in (2e-3, 1.4e-3):
         runs = [refine(patches, method, threshold=threshold, max_depth=64, min_edge=0.1,
                        criterion="rms", anisotropic=anisotropic) for anisotropic in (True, False)]
         (halving, four), (e_halving, e_four) = (
             [len(r.hierarchy.leaves) for r in runs],
-            [mesh_error(r.hierarchy, r.result.elements.radiosity, reference, exact, "flat",
+            [mesh_error(r.hierarchy, r.result.element_solution.radiosity, reference, exact, "flat",
                         white)[0] for r in runs])
         # cube_in_cube: 718 elements against 848 at 2e-3, 950 against 1184 at 1.4e-3
         assert halving < 0.9 * four and e_halving <= 1.01 * e_four

@@ -2,9 +2,10 @@
 import pytest
 
 import prosim
-from prosim.compare import exact_solution, luminance_error
 from prosim.design.knobs import tune
 from prosim.design.lighting import DesignError
+from prosim.photometry import luminance_error
+from prosim.solvers import exact_solution
 
 
 @pytest.fixture(scope="module")
@@ -26,6 +27,12 @@ def test_the_tuned_knobs_meet_the_bound_and_are_the_fastest_that_did(calibration
     assert all(seconds >= tuned.seconds for _, seconds, error in tuned.measured if error <= 0.06)
     # the cheapest settings tried fall short: the bound is what costs the time
     assert any(error > 0.06 for _, _, error in tuned.measured)
+
+
+def test_a_method_without_tuning_ranges_needs_them_given(calibration):
+    patches, reference = calibration
+    with pytest.raises(DesignError, match="analytic declares no tuning_ranges"):
+        tune(patches, reference, "analytic")
 
 
 def test_a_bound_no_setting_meets_is_a_clear_error(calibration):

@@ -7,23 +7,27 @@ from hypothesis import strategies as st
 
 from prosim.errors import ProsimError
 from prosim.formfactors import closed_forms as cf
-from prosim.formfactors import get_method
+from prosim.formfactors import METHODS, get_method
 from prosim.materials import Material
 from prosim.records import Patches
 
 GREY = Material("grey", reflectance=(0.5,) * 3)
-METHODS = ["analytic", "nishita", "hemicube", "hybrid", "nusselt", "raycast"]
-EXACT = ["analytic", "nishita", "raycast"]      # exact where nothing blocks
-SAMPLED = {"hemicube": {"sample_order": 4}, "hybrid": {"sample_order": 4},
-           "nusselt": {"points": 16}}
 
 
-def tolerance(method) -> float:
-    """The absolute error in F a sampling method declares: about a hemicube cell's delta
-    form factor, or the stratified rays' rays^-3/4 (twice, for the reciprocal pair)."""
-    if method.name == "nusselt":
-        return 2 * method.rays ** -0.75
-    return 1.5 / method.resolution ** 2
+def registered() -> list[str]:
+    """The registered methods' names: what the tests of every method run over."""
+    return sorted(METHODS)
+
+
+def exact_methods() -> list[str]:
+    """The registered methods exact (at their defaults) where nothing blocks."""
+    return [name for name in registered() if get_method(name).exact_unoccluded]
+
+
+def sampled_knobs(name) -> dict | None:
+    """The knobs that give method ``name`` several sample points a patch (None: none)."""
+    assert METHODS[name].declared is not None, f"{name} declares no accuracy"
+    return METHODS[name].declared.sampled_knobs
 
 
 def square(side, z, facing_up=True, centre=(0.5, 0.5)):
@@ -37,7 +41,7 @@ def pair(*polygons):
     return Patches.from_polygons(list(polygons), GREY)
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", registered())
 def test_a_scene_a_million_units_out_gives_what_it_gives_at_the_origin(method):
     # Embree's single precision steps 0.06 at 1e6: rays started inside their own patch and
     # hemicube, hybrid and nusselt returned 0 or nonsense until the scene was centred
@@ -45,12 +49,12 @@ def test_a_scene_a_million_units_out_gives_what_it_gives_at_the_origin(method):
     far = pair(square(1, 0) + 1e6, square(1, 1, facing_up=False) + 1e6)
     f = get_method(method)
     assert np.allclose(f.matrix(far).matrix, f.matrix(near).matrix, rtol=1e-9, atol=1e-12)
-    if method in EXACT:
+    if f.exact_unoccluded:
         assert f.matrix(far).matrix[0, 1] == pytest.approx(cf.parallel_rectangles(1, 1, 1),
                                                            rel=1e-9)
 
 
-@pytest.mark.parametrize("method", EXACT)
+@pytest.mark.parametrize("method", exact_methods())
 @pytest.mark.parametrize("gap", [1e-4, 1e4])
 def test_plates_a_ten_thousandth_and_ten_thousand_widths_apart(method, gap):
     patches = pair(square(1, 0), square(1, gap, facing_up=False))
@@ -58,7 +62,7 @@ def test_plates_a_ten_thousandth_and_ten_thousand_widths_apart(method, gap):
     assert F[0, 1] == pytest.approx(cf.parallel_rectangles(1, 1, gap), rel=1e-9)
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", registered())
 def test_extremes_of_size_and_shape_stay_in_range(method):
     """Strips of aspect 1e4:1, a patch 1e8 times smaller in area than its neighbour, plates
     1e4 widths apart: where a method cannot resolve it, its error stays within its cell
@@ -77,16 +81,16 @@ def test_extremes_of_size_and_shape_stay_in_range(method):
         F = f.matrix(patches).matrix
         assert np.isfinite(F).all() and (F >= 0).all() and (F <= 1 + 1e-12).all(), name
         exchange = patches.areas[:, None] * F
-        if method in EXACT:
+        if f.exact_unoccluded:
             # the tiny square's factor is the point's to 1e-4 relative (its own size)
             assert F[0, 1] == pytest.approx(exact, rel=1e-4 if name == "tiny beside huge"
                                             else 1e-9), name
             assert exchange[0, 1] == pytest.approx(exchange[1, 0], rel=1e-9), name
         else:
             # a strip as close as it is wide breaks the centre-point assumption (declared)
-            assert abs(F[0, 1] - exact) < (0.1 if name == "strip" else tolerance(f)), name
-            assert abs(exchange[0, 1] - exchange[1, 0]) <= tolerance(f) * patches.areas.max(), \
-                name
+            error = f.declared_error()
+            assert abs(F[0, 1] - exact) < (0.1 if name == "strip" else error), name
+            assert abs(exchange[0, 1] - exchange[1, 0]) <= error * patches.areas.max(), name
 
 
 def _polygon(draw, centre):
@@ -134,7 +138,7 @@ def placements(draw):
     return polygons
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", registered())
 @settings(max_examples=40, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(polygons=placements())
 def test_random_polygons_give_factors_in_range_reciprocal_and_finite(method, polygons):
@@ -144,15 +148,15 @@ def test_random_polygons_give_factors_in_range_reciprocal_and_finite(method, pol
         return                       # a degenerate polygon: refused with a clear error
     # sampling methods with more than the centre point: one point's factor is not
     # reciprocal for patches as close as they are large (the declared sampling error)
-    f = get_method(method, **SAMPLED.get(method, {}))
+    f = get_method(method, **(sampled_knobs(method) or {}))
     F = f.matrix(patches).matrix
     assert np.isfinite(F).all() and (F >= 0).all() and (F <= 1 + 1e-12).all()
     assert (F.sum(axis=1) <= 1 + 1e-9).all()
     exchange = patches.areas[:, None] * F
     # polygons may touch or nearly: there the sampling methods' proximity error (worst for
     # patches close to each other, declared) is up to the hybrid's declared 2e-2
-    tol = 1e-9 * exchange.max() if method in EXACT else \
-        max(tolerance(f), 2e-2) * patches.areas.max()
+    tol = 1e-9 * exchange.max() if f.exact_unoccluded else \
+        max(f.declared_error(), 2e-2) * patches.areas.max()
     assert np.abs(exchange - exchange.T).max() <= tol + 1e-15
 
 
@@ -164,7 +168,7 @@ TOUCHING = {     # the floor square and a second square, facing it, that touches
 }
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", registered())
 @pytest.mark.parametrize("where", TOUCHING)
 def test_patches_touching_along_an_edge_or_at_a_corner(method, where):
     """Against the rectilinear closed form: the exact methods to 1e-9; the sampling ones
@@ -173,27 +177,27 @@ def test_patches_touching_along_an_edge_or_at_a_corner(method, where):
     patch (measured at full quality: 3e-4 hemicube, 8e-4 nusselt, 1e-6 hybrid)."""
     patches = pair(np.array(FLOOR, float), np.array(TOUCHING[where], float))
     exact = cf.rectilinear_polygons(*patches.polygons([0, 1]))        # A_i F_ij
-    for knobs, proximity in ([{}, 2e-2], [SAMPLED.get(method), 2e-3]):
+    for knobs, proximity in ([{}, 2e-2], [sampled_knobs(method), 2e-3]):
         if knobs is None:
             continue
         f = get_method(method, **knobs)
         exchange = patches.areas * f.matrix(patches).matrix[[0, 1], [1, 0]]
-        if method in EXACT:
+        if f.exact_unoccluded:
             assert exchange == pytest.approx([exact, exact], rel=1e-9)
             continue
         # of the larger area; nusselt's rays add their noise (16 points: a quarter of one's)
-        allowed = max(proximity, tolerance(f) / (4 if knobs else 1)) * patches.areas.max()
+        allowed = max(proximity, f.declared_error() / (4 if knobs else 1)) * patches.areas.max()
         assert np.abs(exchange - exact).max() <= allowed, knobs
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", registered())
 def test_coplanar_patches_touching_along_an_edge_exchange_nothing(method):
     beside = np.array(FLOOR, float) + (1, 0, 0)
     F = get_method(method).matrix(pair(np.array(FLOOR, float), beside)).matrix
     assert np.array_equal(F, np.zeros((2, 2)))
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", registered())
 def test_nearly_grazing_plates_a_thousandth_apart_and_two_widths_aside(method):
     """F is 4.6e-9: the exact methods get it to 1e-6 relative (their declared accuracy at the
     extremes); a hemicube cell or a ray cannot see so thin a view (they give 0), which is
@@ -204,10 +208,10 @@ def test_nearly_grazing_plates_a_thousandth_apart_and_two_widths_aside(method):
     f = get_method(method)
     F = f.matrix(patches).matrix
     assert np.isfinite(F).all() and (F >= 0).all()
-    if method in EXACT:
+    if f.exact_unoccluded:
         assert F[0, 1] == pytest.approx(exact, rel=1e-6)
     else:
-        assert abs(F[0, 1] - exact) <= tolerance(f)
+        assert abs(F[0, 1] - exact) <= f.declared_error()
 
 
 def hinge(length, degrees):
@@ -221,7 +225,7 @@ def hinge(length, degrees):
 ANGLES = [90, 170, 179, 179.9, 179.99]
 
 
-@pytest.mark.parametrize("method", EXACT)
+@pytest.mark.parametrize("method", exact_methods())
 def test_nearly_coplanar_hinged_strips_follow_the_crossed_strings(method):
     """Long strips at an included angle near 180 degrees (F down to 4e-9) against Hottel's
     crossed strings, F = 1 - sin(angle / 2), exact for infinite strips. The strips' ends
@@ -237,7 +241,7 @@ def test_nearly_coplanar_hinged_strips_follow_the_crossed_strings(method):
         assert np.abs(ratios[2:] - ratios[2]).max() <= 1e-5, (length, ratios)
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", registered())
 def test_nearly_coplanar_squares_hinged_stay_within_tolerance_of_analytic(method):
     f = get_method(method)
     for deg in ANGLES:
@@ -245,11 +249,11 @@ def test_nearly_coplanar_squares_hinged_stay_within_tolerance_of_analytic(method
         exact = get_method("analytic").matrix(patches).matrix
         F = f.matrix(patches).matrix
         assert np.isfinite(F).all() and (F >= 0).all()
-        allowed = 1e-9 * exact.max() if method in EXACT else max(2e-2, tolerance(f))
+        allowed = 1e-9 * exact.max() if f.exact_unoccluded else max(2e-2, f.declared_error())
         assert np.abs(F - exact).max() <= allowed, deg
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", registered())
 def test_single_precision_corners_are_computed_in_double(method):
     """float32 corners (what a GPU mesh or a file may hold) become float64 patches: the
     factors are those of the rounded corners, not of float32 arithmetic."""
@@ -259,7 +263,7 @@ def test_single_precision_corners_are_computed_in_double(method):
     double = pair(*[p.astype(np.float64) for p in single])
     f = get_method(method)
     assert np.array_equal(f.matrix(patches).matrix, f.matrix(double).matrix)
-    if method in EXACT:
+    if f.exact_unoccluded:
         assert f.matrix(patches).matrix[0, 1] == pytest.approx(
             cf.parallel_rectangles(1, 1, float(np.float32(0.3))), rel=1e-9)
 

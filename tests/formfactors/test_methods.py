@@ -2,24 +2,24 @@
 import numpy as np
 import pytest
 
-from prosim import Patches, load_scene, make_patches
+from prosim import FormFactors, Patches, load_scene, make_patches
 from prosim.formfactors import METHODS, form_factors, get_method
 from prosim.formfactors import closed_forms as cf
 from prosim.formfactors.base import FormFactorError
 from prosim.formfactors.polygons import point_to_polygon
+from prosim.formfactors.raycast import ESTIMATORS
 from tests.formfactors.cases import GREY, facing_rectangles, unit_cube
 
-ALL = sorted(METHODS)
-SAMPLED = [m for m in ALL if m != "analytic"]
-# knobs at which each method is accurate on the cube: max entry error (absolute)
-ACCURATE = {
-    "analytic": ({}, 1e-12),
-    "hemicube": ({"resolution": 128, "sample_order": 3}, 2e-3),
-    "hybrid": ({"resolution": 128, "sample_order": 3}, 2e-3),
-    "nishita": ({}, 1e-12),                # nothing blocks: the analytic factors
-    "nusselt": ({"points": 64, "rays": 1024}, 2e-2),
-    "raycast": ({"samples": 16}, 1e-12),   # nothing blocks inside an empty cube
-}
+
+def registered() -> list[str]:
+    """The registered methods' names: what every contract test here runs over."""
+    return sorted(METHODS)
+
+
+def declared(name):
+    """The accuracy method ``name`` declares (its class's ``declared``)."""
+    assert METHODS[name].declared is not None, f"{name} declares no accuracy"
+    return METHODS[name].declared
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +32,7 @@ def cube_reference(cube):
     return form_factors(cube, "analytic").matrix
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", registered())
 def test_contract_rows_match_the_matrix_and_inputs_are_untouched(name, cube):
     method = get_method(name)
     before = cube.vertices.copy()
@@ -47,18 +47,16 @@ def test_contract_rows_match_the_matrix_and_inputs_are_untouched(name, cube):
     assert np.array_equal(method.matrix(cube).matrix, F.matrix)
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", registered())
 def test_closed_convex_room_rows_sum_to_one(name, cube):
     F = form_factors(cube, name)
-    tolerance = 2e-2 if name == "hybrid" else 1e-12  # as declared in the docstrings
-    assert np.abs(F.row_sums() - 1).max() < tolerance
+    assert np.abs(F.row_sums() - 1).max() < declared(name).row_sum_error
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", registered())
 def test_each_method_is_accurate_at_its_declared_settings(name, cube, cube_reference):
-    knobs, tolerance = ACCURATE[name]
-    F = form_factors(cube, name, **knobs)
-    assert np.abs(F.matrix - cube_reference).max() < tolerance
+    F = form_factors(cube, name, **declared(name).accurate_knobs)
+    assert np.abs(F.matrix - cube_reference).max() < declared(name).accurate_error
 
 
 def test_centre_point_hemicube_overestimates_close_squares_and_sampling_fixes_it():
@@ -97,23 +95,6 @@ def test_hemicube_cell_error_falls_at_the_declared_rate():
     assert 1.0 <= _slope(res, rms) <= 2.0          # declared: resolution^-3/2
 
 
-def test_hemicube_rows_summed_into_columns_are_the_rows_summed():
-    """What element factors use: each patch's cells added to a column (its own patch's)."""
-    patches = make_patches(load_scene("cube_in_cube"), max_edge=0.5)
-    method = get_method("hemicube", resolution=8)
-    rows = np.arange(0, patches.n, 7)
-    columns = patches.region                       # any grouping of the patches
-    full = method._rows(patches, rows)[0]                                  # (r, n)
-    summed = method._rows(patches, rows, columns=columns)[0]              # (r, regions)
-    expected = np.stack([np.bincount(columns, weights=row) for row in full])
-    assert summed.shape == expected.shape and len(np.unique(columns)) < patches.n
-    np.testing.assert_allclose(summed, expected, rtol=1e-12, atol=1e-15)
-    back_full = method._back_rows(patches, rows)[0]
-    np.testing.assert_allclose(method._back_rows(patches, rows, columns=columns)[0],
-                               [np.bincount(columns, weights=row) for row in back_full],
-                               rtol=1e-12, atol=1e-15)
-
-
 def test_nusselt_error_falls_at_the_declared_rate():
     patches, exact = _tilted_pair()
     rays = [64, 256, 1024, 4096]
@@ -141,7 +122,7 @@ def test_raycast_sees_partial_occlusion_and_converges_at_the_declared_rate():
         assert get_method(name, **knobs).row(patches, 0)[1] == pytest.approx(reference, abs=5e-3)
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", registered())
 def test_transmission_factors_look_through_the_hollow_pyramid(name):
     # the pyramid as a solid shell: back factors are looked up behind its outer faces
     patches = make_patches(load_scene("hollow_pyramid", wall=0.02), max_edge=0.3)
@@ -149,13 +130,22 @@ def test_transmission_factors_look_through_the_hollow_pyramid(name):
     glass = np.flatnonzero(patches.material == names.index("frosted glass"))
     lamp = patches.material == names.index("lamp")
     outer = glass[patches.normals[glass, 2] > 0][0]
-    method = get_method(name, **ACCURATE[name][0])
+    method = get_method(name, **declared(name).accurate_knobs)
     back, front = method.back_row(patches, outer), method.row(patches, outer)
     # from its front an outer wall patch sees the room, never the lamp in the cavity;
     # from its back, through the wall, it sees the lamp as the analytic factor says
     assert front[lamp].sum() == 0
     expected = get_method("analytic").back_row(patches, outer)[lamp].sum()
-    assert back[lamp].sum() == pytest.approx(expected, rel=0.05 if name in SAMPLED else 1e-12)
+    assert back[lamp].sum() == pytest.approx(expected, rel=declared(name).back_error)
+
+
+def test_raycast_is_exact_where_nothing_blocks_with_the_visibility_estimator_only():
+    patches = Patches.from_polygons(list(facing_rectangles(1, 1, 1)), GREY)
+    exact = cf.parallel_rectangles(1, 1, 1)
+    for estimator in ESTIMATORS:
+        method = get_method("raycast", estimator=estimator)
+        error = abs(method.row(patches, 0)[1] - exact)
+        assert method.exact_unoccluded == (error < 1e-9 * exact), estimator
 
 
 def test_back_factors_are_computed_for_transmitting_patches_only():
@@ -190,3 +180,10 @@ def test_saved_form_factors_load_back(tmp_path, cube):
     repaired = F.with_rows_normalised().with_reciprocity()
     assert repaired.repairs == ("rows normalised", "reciprocity enforced")
     assert repaired.reciprocity_error() < 1e-14
+
+
+def test_a_matrix_of_the_wrong_shape_is_a_form_factor_error(cube):
+    with pytest.raises(FormFactorError, match=r"shape \(3, 3\), but there are 24 areas"):
+        FormFactors(np.zeros((3, 3)), cube.areas, "analytic")
+    with pytest.raises(FormFactorError, match=r"back factors have shape \(2, 2\)"):
+        FormFactors(np.zeros((24, 24)), cube.areas, "analytic", back=np.zeros((2, 2)))

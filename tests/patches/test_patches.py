@@ -4,8 +4,9 @@ import pytest
 from build123d import Box, Pos
 
 from prosim import Material, MeshError, Patches, make_patches
+from prosim.patches import find_regions
 from prosim.scene import Body
-from tests.helpers import RED, WHITE, area_of, box_room
+from tests.helpers import RED, area_of, box_room
 
 
 def test_box_room_patches_are_closed_quads_with_exact_area():
@@ -60,6 +61,19 @@ def test_coplanar_faces_of_one_material_merge_into_one_region():
     red = patches.material == [m.name for m in patches.materials].index("red")
     # 1.2 x 0.4 x 0.5 block: top, front, back, left, right = 5 regions
     assert len(np.unique(patches.region[red])) == 5
+
+
+def test_regions_are_numbered_by_their_first_triangle():
+    a = Body(Pos(-0.3, 0, 0.25) * Box(0.6, 0.4, 0.5), RED, "a")
+    b = Body(Pos(0.3, 0, 0.25) * Box(0.6, 0.4, 0.5), RED, "b")
+    scene = box_room([a, b], size=2).build()
+    regions, _, triangle_region = find_regions(scene)
+    first = [int(r.triangles[0]) for r in regions]
+    assert first == sorted(first) and [r.index for r in regions] == list(range(len(regions)))
+    # every triangle is in the region it is listed in, and regions do not span materials
+    for r in regions:
+        assert np.all(triangle_region[r.triangles] == r.index)
+        assert np.all(scene.triangle_material[r.triangles] == r.material)
 
 
 def test_wall_with_a_window_is_one_region_with_a_hole():

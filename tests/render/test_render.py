@@ -5,7 +5,7 @@ import pytest
 import prosim
 from prosim import Camera, Solution
 from prosim.render import pixels, vertex_radiosity
-from prosim.render.tonemap import LUMINANCE
+from prosim.photometry import LUMINANCE
 
 SIZE = (320, 240)
 
@@ -218,7 +218,7 @@ def test_a_fly_through_passes_its_waypoints_and_error_falls_with_time(cornell, t
 
 
 def test_the_facets_of_a_curved_surface_shade_as_one_surface():
-    from prosim.render.vertices import smoothing_groups
+    from prosim.patches.smoothing import smoothing_groups
     patches = prosim.make_patches(prosim.load_scene("ball_on_pedestal"))
     ball = patches.material == [m.name for m in patches.materials].index("ball")
     groups = smoothing_groups(patches)

@@ -4,7 +4,6 @@ import textwrap
 import pytest
 from build123d import Box, Pos, Shell
 
-import prosim
 from prosim import SceneError, SceneFileError, load_scene
 from prosim.scene import Body, Environment
 from tests.helpers import LIGHT, RED, WHITE, box_room

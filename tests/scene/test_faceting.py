@@ -6,7 +6,7 @@ import pytest
 from build123d import Box, Cone, Cylinder, Pos, Rot, Sphere, Torus, Wedge
 
 from prosim import make_patches
-from prosim.patches.quality import quad_aspect_ratios, triangle_angles
+from prosim.geometry import quad_aspect_ratios, triangle_angles
 from prosim.scene import Body, pyramid
 from prosim.scene.faceting import facet_solid
 from prosim.scene.tessellate import check_watertight, tessellate

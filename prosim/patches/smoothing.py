@@ -1,4 +1,5 @@
-"""Patch radiosities -> vertex radiosities, for Gouraud shading (Cohen & Greenberg 1985).
+"""Smoothing groups, and per-patch values carried to their vertices: what Gouraud shading
+interpolates (Cohen & Greenberg 1985), what adaptive subdivision compares neighbours within.
 
 A vertex takes the area-weighted mean radiosity of the patches around it -- but only of the
 patches in the same smoothing group, so a crease or a material edge stays sharp: the vertex
@@ -12,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..records import Patches, corner_edges
+from ..geometry import corner_edges
+from ..records import Patches
 
 
 def vertex_radiosity(patches: Patches, values: np.ndarray):
