@@ -2,8 +2,8 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
-from pathlib import Path
 
 import numpy as np
 
@@ -11,7 +11,9 @@ from . import bench
 from .compare import compare
 from .design.command import design
 from .errors import ProsimError
+from .files import npz_path, refuse_overwrite
 from .formfactors import form_factors, get_method
+from .interrupts import EXIT_STATUS, Terminated, stopping_on_signals
 from .lessons import execute, lessons, write_student_copies
 from .patches import make_patches
 from .render.preview import preview
@@ -55,15 +57,15 @@ def cmd_info(args):
 
 
 def cmd_preview(args):
+    refuse_overwrite(args.output, args.force, "", "give another -o")
     scene, patches = _load(args)
     preview(patches, scene.camera, args.output, size=(args.width, args.height))
     print(f"wrote {args.output} ({patches.n} patches)")
 
 
 def cmd_formfactors(args):
-    out = Path(args.output)
-    if out.exists() and not args.force:
-        raise ProsimError(f"{out} exists; give another -o or --force to overwrite it")
+    out = npz_path(args.output)                # the name it will be written under
+    refuse_overwrite(out, args.force, "", "give another -o")
     scene, patches = _load(args)
     F = form_factors(patches, args.method, progress=True, **_params(args.knob))
     F.save(out)
@@ -136,6 +138,7 @@ def main(argv=None):
             p.add_argument("-o", "--output", default="preview.png")
             p.add_argument("--width", type=int, default=800)
             p.add_argument("--height", type=int, default=600)
+            p.add_argument("--force", action="store_true", help="overwrite an existing picture")
     f = sub.add_parser("formfactors", help="compute a scene's form-factor matrix into a .npz")
     f.add_argument("scene", nargs="?", default="room", help="scene name or .py/.toml file")
     f.add_argument("--method", default="hemicube", help="form-factor method (registry name)")
@@ -144,7 +147,8 @@ def main(argv=None):
     f.add_argument("--patch-size", type=float, default=None, help="target patch edge length")
     f.add_argument("-p", "--param", action="append", metavar="NAME=VALUE",
                    help="scene parameter (repeatable)")
-    f.add_argument("-o", "--output", default="formfactors.npz")
+    f.add_argument("-o", "--output", default="formfactors.npz",
+                   help="the .npz to write (.npz is added when the name lacks it)")
     f.add_argument("--force", action="store_true", help="overwrite an existing output file")
     f.set_defaults(func=cmd_formfactors)
     r = sub.add_parser("run", help="the whole job: mesh, form factors, solve, pictures, report")
@@ -223,10 +227,17 @@ def main(argv=None):
     b.set_defaults(func=cmd_bench)
     args = parser.parse_args(argv)
     try:
-        args.func(args)
+        with stopping_on_signals():
+            args.func(args)
     except ProsimError as exc:
         print(f"prosim: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("prosim: interrupted; files written before are as they were", file=sys.stderr)
+        return EXIT_STATUS[signal.SIGINT]
+    except Terminated as exc:
+        print("prosim: terminated; files written before are as they were", file=sys.stderr)
+        return exc.code
     return 0
 
 

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ProsimError
+from .files import FolderClaim, replacing, write_text
 from .formfactors import METHODS, form_factors, get_method
 from .patches import make_patches
 from .photometry import luminance_error
@@ -113,27 +114,27 @@ def compare(scene_name, out=None, patch_size: float | None = None, params=None,
     stem = Path(str(scene_name)).stem
     out = Path(out) if out is not None else Path("prosim-out") / f"compare-{stem}"
     files = {name: out / name for name in ("table.md", "results.json", "pareto.png")}
-    earlier = [name for name, path in files.items() if path.exists()]
-    if earlier and not force:
-        raise ProsimError(f"{out} already holds a comparison ({', '.join(earlier)}); give "
-                          "another --out, or --force to overwrite it")
-    say = print if progress else (lambda *a, **k: None)
-    scene = load_scene(scene_name, **dict(params or {}))
-    patches = make_patches(scene, max_edge=patch_size)
-    say(f"compare {scene.name}: {patches.n} patches", flush=True)
-    reference, own_error, about = _reference(patches, quick, say)
-    trials = _form_factor_sweep(patches, reference, form_factor_settings(quick), say)
-    solver_trials, footnote = _solver_sweep(patches, say)
-    trials = _with_fronts(trials + solver_trials)
-    out.mkdir(parents=True, exist_ok=True)
-    summary = {"scene": scene.name, "patches": patches.n,
-               "reference": {"about": about, "own_rms_error": own_error},
-               "trials": [dataclasses.asdict(t) for t in trials], "footnote": footnote}
-    files["results.json"].write_text(to_json(summary))
-    files["table.md"].write_text(_table(scene.name, patches.n, about, own_error, trials,
-                                        footnote))
-    _plot(trials, own_error, f"{scene.name}, {patches.n} patches", files["pareto.png"])
-    say(f"wrote {out}/: {', '.join(files)}")
+    with FolderClaim(out):          # one comparison at a time writes here
+        earlier = [name for name, path in files.items() if path.exists()]
+        if earlier and not force:
+            raise ProsimError(f"{out} already holds a comparison ({', '.join(earlier)}); give "
+                              "another --out, or --force to overwrite it")
+        say = print if progress else (lambda *a, **k: None)
+        scene = load_scene(scene_name, **dict(params or {}))
+        patches = make_patches(scene, max_edge=patch_size)
+        say(f"compare {scene.name}: {patches.n} patches", flush=True)
+        reference, own_error, about = _reference(patches, quick, say)
+        trials = _form_factor_sweep(patches, reference, form_factor_settings(quick), say)
+        solver_trials, footnote = _solver_sweep(patches, say)
+        trials = _with_fronts(trials + solver_trials)
+        summary = {"scene": scene.name, "patches": patches.n,
+                   "reference": {"about": about, "own_rms_error": own_error},
+                   "trials": [dataclasses.asdict(t) for t in trials], "footnote": footnote}
+        write_text(files["results.json"], to_json(summary))
+        write_text(files["table.md"],
+                   _table(scene.name, patches.n, about, own_error, trials, footnote))
+        _plot(trials, own_error, f"{scene.name}, {patches.n} patches", files["pareto.png"])
+        say(f"wrote {out}/: {', '.join(files)}")
     return {"trials": trials, "reference": summary["reference"], "patches": patches.n,
             "files": files}
 
@@ -286,5 +287,6 @@ def _plot(trials, own_error, title, filename):
         axes.grid(True, which="both", alpha=0.3)
         axes.legend(fontsize=7, loc="lower left")
     figure.tight_layout()
-    figure.savefig(filename)
+    with replacing(filename) as part:
+        figure.savefig(part)
     plt.close(figure)

@@ -30,5 +30,10 @@ class SolverError(ProsimError):
     """A solver cannot solve the problem it was given."""
 
 
+class FileError(ProsimError, ValueError):
+    """A file PROSIM reads is missing, truncated, corrupt, of another kind, or does not match
+    what it should belong to."""
+
+
 class MemoryShortError(ProsimError, MemoryError):
     """What a step would allocate cannot fit in the machine's memory and swap."""

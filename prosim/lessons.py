@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from .errors import ProsimError
+from .files import write_text
 
 FOLDER = Path(__file__).resolve().parent.parent / "lessons"
 CODE = re.compile(r"^([ \t]*)# BEGIN SOLUTION[^\n]*\n.*?^[ \t]*# END SOLUTION[^\n]*\n", re.S | re.M)
@@ -51,7 +52,7 @@ def write_student_copies(out, folder: Path = FOLDER, force: bool = False) -> lis
         if target.exists() and not force:
             raise ProsimError(f"{target} exists; give another folder, or --force")
         out.mkdir(parents=True, exist_ok=True)
-        target.write_text(student_copy(lesson.read_text()))
+        write_text(target, student_copy(lesson.read_text()))
         written.append(target)
     return written
 

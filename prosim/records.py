@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
 
-from . import geometry
-from .errors import FormFactorError, MaterialError, MeshError, SceneError
+from . import files, geometry
+from .errors import (FileError, FormFactorError, MaterialError, MeshError, ProsimError,
+                     SceneError)
 from .materials import Material
 
 
@@ -182,6 +184,10 @@ class Patches:
                             ("source_face", np.int64), ("region", np.int64), ("twin", np.int64)):
             object.__setattr__(self, name, _frozen(getattr(self, name), dtype))
         object.__setattr__(self, "materials", tuple(self.materials))
+        if len(self.material) != len(self.corners) or (len(self.material) and (
+                self.material.min() < 0 or self.material.max() >= len(self.materials))):
+            raise MeshError(f"patches: material must give each of the {len(self.corners)} "
+                            f"patches an index into its {len(self.materials)} materials")
         sides = np.flatnonzero(self.twin >= 0)
         if len(self.twin) != len(self.corners) or (len(sides) and (
                 self.twin.max() >= len(self.corners) or np.any(self.twin[self.twin[sides]] != sides)
@@ -472,22 +478,55 @@ class FormFactors:
                            self.parameters, self.cost, self.repairs + ("reciprocity enforced",),
                            self.back)
 
-    def save(self, path) -> None:
-        """Write an ``.npz`` (matrix, areas, and the method, parameters, cost as JSON)."""
-        import json
+    def save(self, path) -> Path:
+        """Write an ``.npz`` (matrix, areas, and the method, parameters, cost as JSON), under
+        a temporary name renamed into place; returns the path (``.npz`` added if missing)."""
         extra = {} if self.back is None else {"back": self.back}
-        np.savez_compressed(path, matrix=self.matrix, areas=self.areas, **extra,
-                            info=json.dumps({"method": self.method, "parameters": self.parameters,
-                                             "cost": self.cost, "repairs": list(self.repairs)}))
+        return files.write_npz(path, {"matrix": self.matrix, "areas": self.areas, **extra},
+                               {"method": self.method, "parameters": self.parameters,
+                                "cost": self.cost, "repairs": list(self.repairs)})
 
     @classmethod
     def load(cls, path) -> "FormFactors":
-        import json
-        with np.load(path) as data:
-            info = json.loads(str(data["info"]))
-            back = data["back"] if "back" in data.files else None
-            return cls(data["matrix"], data["areas"], info["method"], info["parameters"],
-                       info["cost"], tuple(info["repairs"]), back)
+        """The form factors :meth:`save` wrote; a FileError naming the file and what is
+        wrong with it (unreadable, keys or shapes missing or mismatched, not finite)."""
+        data, info = files.read_npz(path, "form factors")
+        _require(path, data, info, ("matrix", "areas"),
+                 ("method", "parameters", "cost", "repairs"))
+        n = len(data["areas"])
+        _check_array(path, "areas", data["areas"], (n,), positive=True)
+        _check_array(path, "matrix", data["matrix"], (n, n))
+        if "back" in data:
+            _check_array(path, "back", data["back"], (n, n))
+        return cls(data["matrix"], data["areas"], info["method"], info["parameters"],
+                   info["cost"], tuple(info["repairs"]), data.get("back"))
+
+
+def _require(path, data: dict, info: dict, arrays, fields) -> None:
+    """A FileError naming the first array or info field the file lacks."""
+    for key in arrays:
+        if key not in data:
+            raise FileError(f"{path} has no array {key!r}; it was not written by PROSIM's "
+                            "save, or not whole")
+    for key in fields:
+        if key not in info:
+            raise FileError(f"{path}'s info has no {key!r}; it was not written by PROSIM's "
+                            "save, or not whole")
+
+
+def _check_array(path, name: str, value: np.ndarray, shape: tuple, positive=False) -> None:
+    """A FileError when an array read from ``path`` has another shape, a non-number or a
+    non-finite value (or, if ``positive``, one <= 0)."""
+    if value.shape != shape:
+        raise FileError(f"{path}: {name} has shape {value.shape}, expected {shape} (for its "
+                        f"{shape[0]} patches); the file is not whole or not consistent")
+    if value.dtype.kind not in "fiub":
+        raise FileError(f"{path}: {name} holds {value.dtype}, not numbers")
+    bad = ~np.isfinite(value) | ((value <= 0) if positive else False)
+    if bad.any():
+        where = np.argwhere(bad)[0].tolist()
+        raise FileError(f"{path}: {name} has {value[tuple(where)].item()!r} at {where}; "
+                        f"{'areas must be > 0' if positive else 'values must be finite'}")
 
 
 @dataclass(frozen=True)
@@ -540,9 +579,10 @@ class Solution:
         """(3,) float: total power leaving all patches, per band."""
         return (self.areas[:, None] * self.radiosity).sum(axis=0)
 
-    def save(self, path) -> None:
-        """Write an ``.npz`` with the radiosities, history and the patches they belong to."""
-        import json
+    def save(self, path) -> Path:
+        """Write an ``.npz`` with the radiosities, history and the patches they belong to,
+        under a temporary name renamed into place; returns the path (``.npz`` added if
+        missing)."""
         extra = {}
         if self.patches is not None:
             p = self.patches
@@ -554,32 +594,59 @@ class Solution:
             materials = None
         if self.irradiance is not None:
             extra["irradiance"] = self.irradiance
-        np.savez_compressed(path, radiosity=self.radiosity, areas=self.areas,
-                            **{f"history_{k}": v for k, v in self.history.items()}, **extra,
-                            info=json.dumps({"solver": self.solver, "parameters": self.parameters,
-                                             "steps": self.steps, "converged": self.converged,
-                                             "seconds": self.seconds, "materials": materials,
-                                             "name": None if self.patches is None else
-                                             self.patches.name,
-                                             "camera": None if self.patches is None or
-                                             self.patches.camera is None else
-                                             dataclasses.asdict(self.patches.camera)}))
+        camera = None if self.patches is None or self.patches.camera is None else \
+            dataclasses.asdict(self.patches.camera)
+        return files.write_npz(
+            path, {"radiosity": self.radiosity, "areas": self.areas,
+                   **{f"history_{k}": v for k, v in self.history.items()}, **extra},
+            {"solver": self.solver, "parameters": self.parameters, "steps": self.steps,
+             "converged": self.converged, "seconds": self.seconds, "materials": materials,
+             "name": None if self.patches is None else self.patches.name, "camera": camera})
 
     @classmethod
-    def load(cls, path) -> "Solution":
-        import json
-        with np.load(path) as data:
-            info = json.loads(str(data["info"]))
-            patches = None
-            if info["materials"] is not None:
+    def load(cls, path, check_report: bool = True) -> "Solution":
+        """The solution :meth:`save` wrote; a FileError naming the file and what is wrong
+        with it: unreadable, keys missing, shapes that do not match its patches, values
+        that are not finite.
+
+        ``check_report``: where a ``report.md`` beside the file (``prosim run``'s) lists
+        the file with a checksum, the file must have it; a solution left by an
+        interrupted run beside another run's report is an error. False: load it anyway.
+        """
+        path = Path(path)
+        data, info = files.read_npz(path, "a solution")
+        if check_report:
+            listed = files.listed_checksum(path.parent / "report.md", path.name)
+            if listed is not None and listed != files.checksum(path):
+                raise FileError(f"{path} is not the solution that the report beside it "
+                                f"({path.parent / 'report.md'}) lists: the run that wrote one "
+                                "of them was interrupted. Run it again, or load with "
+                                "check_report=False")
+        _require(path, data, info, ("radiosity", "areas"),
+                 ("solver", "parameters", "steps", "converged", "seconds", "materials"))
+        n = len(data["areas"])
+        _check_array(path, "areas", data["areas"], (n,), positive=True)
+        _check_array(path, "radiosity", data["radiosity"], (n, 3))
+        if "irradiance" in data:
+            _check_array(path, "irradiance", data["irradiance"], (n, 3))
+        patches = None
+        if info["materials"] is not None:
+            _require(path, data, info, ("vertices", "corners", "material", "source_face",
+                                        "region"), ("name",))
+            if data["corners"].shape != (n, 4):
+                raise FileError(f"{path}: corners has shape {data['corners'].shape}, expected "
+                                f"{(n, 4)} for its {n} radiosities; the file is not consistent")
+            try:
                 materials = [Material(**m) for m in info["materials"]]
-                patches = Patches.from_corners(data["vertices"], data["corners"], data["material"],
-                                               materials, data["source_face"], data["region"],
-                                               name=info["name"],
-                                               twin=data["twin"] if "twin" in data.files else None)
+                patches = Patches.from_corners(data["vertices"], data["corners"],
+                                               data["material"], materials, data["source_face"],
+                                               data["region"], name=info["name"],
+                                               twin=data.get("twin"))
                 if info.get("camera"):
                     patches = dataclasses.replace(patches, camera=Camera(**info["camera"]))
-            history = {k[len("history_"):]: data[k] for k in data.files if k.startswith("history_")}
-            return cls(data["radiosity"], data["areas"], info["solver"], info["parameters"],
-                       info["steps"], info["converged"], info["seconds"], history, (), patches,
-                       data["irradiance"] if "irradiance" in data.files else None)
+            except (ProsimError, TypeError, IndexError, ValueError) as exc:
+                raise FileError(f"{path}: its patches cannot be rebuilt ({exc})") from None
+        history = {k[len("history_"):]: v for k, v in data.items() if k.startswith("history_")}
+        return cls(data["radiosity"], data["areas"], info["solver"], info["parameters"],
+                   info["steps"], info["converged"], info["seconds"], history, (), patches,
+                   data.get("irradiance"))

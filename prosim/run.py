@@ -9,14 +9,23 @@ the light changes, and the pictures show the elements. The folder gets:
   any number of new views can be drawn from it without solving again);
 - ``gouraud.png`` (the scene's camera) and ``flat_wireframe.png`` (the patches the solver saw);
 - ``convergence.png``: residual and unshot power against time;
-- ``report.md``: the pictures, the patch count, what was run, and time and memory per stage.
+- ``report.md``: the pictures, the patch count, what was run, time and memory per stage,
+  and the files of this run with their checksums.
+
+One run at a time writes into a folder (a second is refused, naming the first's pid). The
+files are written under temporary names and replace an earlier run's only when all of them
+are there, the report last; a run that fails or is interrupted (Ctrl-C, SIGTERM) leaves
+the earlier files as they were, and a folder it created and left empty is removed.
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
+from . import interrupts
 from .adaptive import refine
 from .errors import ProsimError
+from .files import FolderClaim, checksum_table, temporary_name, write_text
 from .formfactors import form_factors, get_method
 from .memory import measured
 from .patches import make_patches
@@ -67,20 +76,54 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         ``solution``.
     """
     out = Path(out) if out is not None else Path("prosim-out") / Path(str(scene_name)).stem
-    earlier = [name for name in OUTPUTS if (out / name).exists()]
-    if earlier and not force:
-        raise ProsimError(f"{out} already holds a run ({', '.join(earlier)}); give another "
-                          "--out, or --force to overwrite it")
-    out.mkdir(parents=True, exist_ok=True)
-    stages: dict[str, tuple[float, int | None]] = {}
+    with FolderClaim(out):
+        earlier = [name for name in OUTPUTS if (out / name).exists()]
+        if earlier and not force:
+            raise ProsimError(f"{out} already holds a run ({', '.join(earlier)}); give "
+                              "another --out, or --force to overwrite it")
+        # every output is written under a temporary name; only when all are there do they
+        # replace the earlier run's, the report last: an interrupted run leaves those whole
+        parts = {name: temporary_name(out / name) for name in OUTPUTS}
+        try:
+            stages: dict[str, tuple[float, int | None]] = {}
 
-    def stage(name, work):
-        if progress:
-            print(f"{name} ...", flush=True)
-        result, seconds, rise = measured(work)
-        stages[name] = (seconds, rise)
-        return result
+            def stage(name, work):
+                if progress:
+                    print(f"{name} ...", flush=True)
+                result, seconds, rise = measured(work)
+                stages[name] = (seconds, rise)
+                interrupts.check()          # a Ctrl-C that a library swallowed stops here
+                return result
 
+            scene, patches, F, solution, refined, choice = _pipeline(
+                stage, scene_name, params, patch_size, method, knobs, solver, adaptive,
+                criterion, budget, accuracy, progress)
+
+            def pictures():
+                solution.save(parts["solution.npz"])
+                render(solution, filename=parts["gouraud.png"], size=size)
+                render(solution, filename=parts["flat_wireframe.png"], shading="flat",
+                       wireframe=True, size=size)
+                convergence_plot(solution, parts["convergence.png"], "residual")
+
+            stage("render", pictures)
+            written = {name: parts[name] for name in OUTPUTS if name != "report.md"}
+            write_text(parts["report.md"], _report(scene, patches, F, solution, stages,
+                                                   refined, choice, checksum_table(written)))
+            for name in OUTPUTS:
+                os.replace(parts[name], out / name)
+        finally:
+            for part in parts.values():
+                part.unlink(missing_ok=True)
+    if progress:
+        print(f"wrote {out}/: {', '.join(OUTPUTS)}")
+    return {"folder": out, "files": {name: out / name for name in OUTPUTS}, "stages": stages,
+            "solution": solution}
+
+
+def _pipeline(stage, scene_name, params, patch_size, method, knobs, solver, adaptive,
+              criterion, budget, accuracy, progress):
+    """load -> mesh -> (choose) -> form factors -> solve, or refine: each a ``stage``."""
     scene = stage("load", lambda: load_scene(scene_name, **dict(params or {})))
     patches = stage("mesh", lambda: make_patches(scene, max_edge=patch_size))
     choice = None
@@ -100,23 +143,11 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
             threshold=None if adaptive is True else adaptive, solver=solver,
             progress=progress, criterion=criterion))
         F, solution = refined.result.patch_factors, refined.result.element_solution
-    files = {name: out / name for name in OUTPUTS}
-
-    def pictures():
-        solution.save(files["solution.npz"])
-        render(solution, filename=files["gouraud.png"], size=size)
-        render(solution, filename=files["flat_wireframe.png"], shading="flat", wireframe=True,
-               size=size)
-        convergence_plot(solution, files["convergence.png"], "residual")
-
-    stage("render", pictures)
-    files["report.md"].write_text(_report(scene, patches, F, solution, stages, refined, choice))
-    if progress:
-        print(f"wrote {out}/: {', '.join(OUTPUTS)}")
-    return {"folder": out, "files": files, "stages": stages, "solution": solution}
+    return scene, patches, F, solution, refined, choice
 
 
-def _report(scene, patches, F, solution, stages, refined=None, choice=None) -> str:
+def _report(scene, patches, F, solution, stages, refined=None, choice=None,
+            files="") -> str:
     mib = lambda b: "-" if b is None else f"{b / 2 ** 20:.0f}"
     rows = "\n".join(f"| {name} | {seconds:.2f} | {mib(memory)} |"
                      for name, (seconds, memory) in stages.items())
@@ -148,4 +179,11 @@ def _report(scene, patches, F, solution, stages, refined=None, choice=None) -> s
 {rows}
 
 ![Convergence](convergence.png)
+
+## Files of this run
+
+`Solution.load` refuses a `solution.npz` that does not match its line here (a run that was
+interrupted while it replaced the files).
+
+{files}
 """

@@ -27,6 +27,7 @@ import time
 from pathlib import Path
 
 from .errors import ProsimError
+from .files import write_text
 from .formfactors import METHODS, get_method
 from .testing import unit_cube
 
@@ -75,7 +76,7 @@ def calibrate(results: list, exponents: dict, out=CALIBRATION) -> dict:
     complete = [s for s in settings.values() if len(s["seconds"]) == len(scenes)]
     calibration = {"made": time.strftime("%Y-%m-%d"), "speed probe seconds": speed_probe(),
                    "scenes": scenes, "exponents": exponents, "settings": complete}
-    Path(out).write_text(json.dumps(calibration, indent=1))
+    write_text(out, json.dumps(calibration, indent=1))
     return calibration
 
 

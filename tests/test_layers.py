@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1] / "prosim"
 # lowest first; a unit imports only units of lower rows (units of one row are independent)
 LAYERS = [
     ("errors",),
-    ("quick", "registry", "memory"),
+    ("quick", "registry", "memory", "files", "interrupts"),
     ("materials",),
     ("geometry", "polygons", "photometry"),
     ("records",),

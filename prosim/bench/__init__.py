@@ -7,6 +7,7 @@ import statistics
 import time
 
 from ..errors import ProsimError
+from ..files import refuse_overwrite, write_text
 from ..patches import default_max_edge, make_patches
 from ..quick import quick as quick_mode
 from ..report import to_json
@@ -122,9 +123,7 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     if what != "all":
         return table[what](quick=quick)
     out = Path(out)
-    if (out / "bench.json").exists() and not force:
-        raise ProsimError(f"{out / 'bench.json'} exists: give another --out, or --force to "
-                          "overwrite it")
+    refuse_overwrite(out / "bench.json", force, "an earlier bench", "give another --out")
     record = {"machine": machine(), "quick": bool(quick or quick_mode()),
               "benches": {}}
     for name, bench in table.items():
@@ -141,7 +140,7 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
         record["benches"][name] = {"seconds": time.perf_counter() - start, **entry,
                                    "printed": tee.copy.getvalue()}
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench.json").write_text(to_json(record))
+    write_text(out / "bench.json", to_json(record))
     pictures = plot_all(record, out)
     print(f"\nwrote {out / 'bench.json'} and {', '.join(str(p) for p in pictures)}")
     return record

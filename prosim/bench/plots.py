@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..files import replacing
 from ..render.plots import pyplot
 
 
@@ -23,7 +24,8 @@ def plot_all(record: dict, out: Path) -> list[Path]:
         axes.legend(fontsize=7)
         figure.tight_layout()
         path = out / f"{name}.png"
-        figure.savefig(path)
+        with replacing(path) as part:
+            figure.savefig(part)
         plt.close(figure)
         written.append(path)
     return written

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ProsimError
+from ..files import FolderClaim, write_text
 from ..formfactors import form_factors
 from ..patches import make_patches
 from ..photometry import auto_exposure
@@ -66,63 +67,68 @@ def design(scene_name, out=None, parts=(), at_least=(), uniform=(), vary=(), lig
     (before / after: flux, and per part its mean lux and min / mean) and ``folder``."""
     stem = Path(str(scene_name)).stem
     out = Path(out) if out is not None else Path("prosim-out") / f"design-{stem}"
-    earlier = [name for name in OUTPUTS if (out / name).exists()]
-    if earlier and not force:
-        raise ProsimError(f"{out} already holds a design ({', '.join(earlier)}); give another "
-                          "--out, or --force to overwrite it")
-    say = print if progress else (lambda *a, **k: None)
-    scene = load_scene(scene_name)
-    patches = make_patches(scene)
-    named = dict(parse_part(text, patches) for text in parts)
-    targets, uniformities = _pairs(at_least, "--at-least"), _pairs(uniform, "--uniformity")
-    for name in [*targets, *uniformities]:
-        if name not in named:
-            raise DesignError(f"no part named {name!r}: name it with --part {name}=material,...")
-    if not targets and not uniformities:
-        raise DesignError("give a target: --at-least PART=LUX and/or --uniformity PART=RATIO")
-    variables = [Variable(m, "emission", part(patches, m), 0.0, 10.0) for m in vary]
-    variables += [Variable(m, "reflectance", part(patches, m), 0.5,
-                           round(0.95 / patches.reflectance[part(patches, m)].max(), 3))
-                  for m in lighten]
-    for v in variables:
-        if v.kind == "emission" and patches.emission[v.patches].max() <= 0:
-            raise DesignError(f"--vary {v.name}: that material emits nothing; vary an emitting "
-                              "one (or lighten it with --lighten)")
-    say(f"design {scene.name}: {patches.n} patches; form factors hemicube {resolution}", flush=True)
-    model = LightingModel(patches, form_factors(patches, "hemicube", resolution=resolution),
-                          variables)
-    areas = patches.areas
-    def at_least_lux(where, lux):
-        return lambda m, x: mean_over(m.illuminance(x), areas, where) / lux - 1
+    with FolderClaim(out):          # one design at a time writes here
+        earlier = [name for name in OUTPUTS if (out / name).exists()]
+        if earlier and not force:
+            raise ProsimError(f"{out} already holds a design ({', '.join(earlier)}); give another "
+                              "--out, or --force to overwrite it")
+        say = print if progress else (lambda *a, **k: None)
+        scene = load_scene(scene_name)
+        patches = make_patches(scene)
+        named = dict(parse_part(text, patches) for text in parts)
+        targets, uniformities = _pairs(at_least, "--at-least"), _pairs(uniform, "--uniformity")
+        for name in [*targets, *uniformities]:
+            if name not in named:
+                raise DesignError(f"no part named {name!r}: name it with --part "
+                                  f"{name}=material,...")
+        if not targets and not uniformities:
+            raise DesignError("give a target: --at-least PART=LUX and/or --uniformity "
+                              "PART=RATIO")
+        variables = [Variable(m, "emission", part(patches, m), 0.0, 10.0) for m in vary]
+        variables += [Variable(m, "reflectance", part(patches, m), 0.5,
+                               round(0.95 / patches.reflectance[part(patches, m)].max(), 3))
+                      for m in lighten]
+        for v in variables:
+            if v.kind == "emission" and patches.emission[v.patches].max() <= 0:
+                raise DesignError(f"--vary {v.name}: that material emits nothing; vary an "
+                                  "emitting one (or lighten it with --lighten)")
+        say(f"design {scene.name}: {patches.n} patches; form factors hemicube {resolution}",
+            flush=True)
+        model = LightingModel(patches, form_factors(patches, "hemicube", resolution=resolution),
+                              variables)
+        areas = patches.areas
 
-    def at_least_uniform(where, u):
-        return lambda m, x: uniformity(m.illuminance(x), areas, where) / u - 1
+        def at_least_lux(where, lux):
+            return lambda m, x: mean_over(m.illuminance(x), areas, where) / lux - 1
 
-    constraints = {f"{name} >= {lux:g} lux": at_least_lux(named[name], lux)
-                   for name, lux in targets.items()}
-    constraints.update({f"{name} uniformity >= {u:g}": at_least_uniform(named[name], u)
-                        for name, u in uniformities.items()})
-    scale = float(np.asarray(model.flux(model.start)))
-    outcomes = {}
-    for algorithm in algorithms:
-        outcomes[algorithm] = optimise(model, lambda m, x: m.flux(x) / scale, constraints,
-                                       algorithm, tol=1e-5)
-        o = outcomes[algorithm]
-        say(f"{algorithm}: {o.evaluations} evaluations, {o.seconds:.1f} s, flux "
-            f"{o.objective:.4f} of the start's, variables {np.round(o.x, 4).tolist()}", flush=True)
-    best = min(outcomes.values(), key=lambda o: o.objective)
-    out.mkdir(parents=True, exist_ok=True)
-    with float64():
-        before, after = (np.asarray(model.radiosity(x)) for x in (model.start, best.x))
-        figures = {label: _figures(model, x, named, areas) for label, x in
-                   (("before", model.start), ("after", best.x))}
-    exposure = auto_exposure(patches, before)
-    for label, b in (("before", before), ("after", after)):
-        render(Solution(b, areas, "design", patches=patches), filename=out / f"{label}.png",
-               exposure=exposure)
-    (out / "report.md").write_text(_report(scene.name, patches.n, model, outcomes, best,
-                                           figures, constraints))
-    say(f"wrote {out}/: {', '.join(OUTPUTS)}")
+        def at_least_uniform(where, u):
+            return lambda m, x: uniformity(m.illuminance(x), areas, where) / u - 1
+
+        constraints = {f"{name} >= {lux:g} lux": at_least_lux(named[name], lux)
+                       for name, lux in targets.items()}
+        constraints.update({f"{name} uniformity >= {u:g}": at_least_uniform(named[name], u)
+                            for name, u in uniformities.items()})
+        scale = float(np.asarray(model.flux(model.start)))
+        outcomes = {}
+        for algorithm in algorithms:
+            outcomes[algorithm] = optimise(model, lambda m, x: m.flux(x) / scale, constraints,
+                                           algorithm, tol=1e-5)
+            o = outcomes[algorithm]
+            say(f"{algorithm}: {o.evaluations} evaluations, {o.seconds:.1f} s, flux "
+                f"{o.objective:.4f} of the start's, variables {np.round(o.x, 4).tolist()}",
+                flush=True)
+        best = min(outcomes.values(), key=lambda o: o.objective)
+        with float64():
+            before, after = (np.asarray(model.radiosity(x)) for x in (model.start, best.x))
+            figures = {label: _figures(model, x, named, areas) for label, x in
+                       (("before", model.start), ("after", best.x))}
+        exposure = auto_exposure(patches, before)
+        for label, b in (("before", before), ("after", after)):
+            render(Solution(b, areas, "design", patches=patches),
+                   filename=out / f"{label}.png", exposure=exposure)
+        write_text(out / "report.md",
+                   _report(scene.name, patches.n, model, outcomes, best, figures, constraints))
+        say(f"wrote {out}/: {', '.join(OUTPUTS)}")
     return {"outcomes": outcomes, "best": best, "figures": figures, "folder": out}
 
 

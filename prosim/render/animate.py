@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..files import replacing
 from ..records import Camera, Solution
 from .views import render_frames
 
@@ -105,7 +106,8 @@ def write(images, filename, fps: float = 12) -> Path:
     if not fps > 0:
         raise ValueError(f"fps is {fps}; give a positive frame rate")
     if path.suffix.lower() == ".gif":
-        imageio.mimsave(path, images, duration=1000 / fps, loop=0)
+        with replacing(path) as part:
+            imageio.mimsave(part, images, duration=1000 / fps, loop=0)
         return path
     import warnings
     with warnings.catch_warnings():
@@ -113,5 +115,6 @@ def write(images, filename, fps: float = 12) -> Path:
         # about forking a multithreaded process does not apply to it
         warnings.filterwarnings("ignore", message="os.fork", category=RuntimeWarning)
         # H.264 wants sizes in multiples of 16: use such sizes, or frames are resized
-        imageio.mimsave(path, images, fps=fps, macro_block_size=16)
+        with replacing(path) as part:
+            imageio.mimsave(part, images, fps=fps, macro_block_size=16)
     return path

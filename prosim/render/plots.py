@@ -13,6 +13,7 @@ from typing import Mapping
 import numpy as np
 
 from ..records import Camera, Solution
+from ..files import replacing
 from ..photometry import auto_exposure, luminance_errors, weighted_percentile
 from .views import render
 
@@ -50,7 +51,8 @@ def convergence_plot(solutions, filename, key: str = "residual") -> None:
     axes.grid(True, which="both", alpha=0.3)
     axes.legend()
     figure.tight_layout()
-    figure.savefig(filename)
+    with replacing(filename) as part:
+        figure.savefig(part)
     plt.close(figure)
 
 
@@ -76,7 +78,8 @@ def error_plot(solutions, reference: Solution, filename) -> dict:
     axes.grid(True, which="both", alpha=0.3)
     axes.legend()
     figure.tight_layout()
-    figure.savefig(filename)
+    with replacing(filename) as part:
+        figure.savefig(part)
     plt.close(figure)
     return curves
 
@@ -124,6 +127,7 @@ def comparison(solutions: Mapping[str, Solution], reference: Solution, filename,
         for axes in grid[:, column]:
             axes.axis("off")
     figure.tight_layout()
-    figure.savefig(filename)
+    with replacing(filename) as part:
+        figure.savefig(part)
     plt.close(figure)
     return summary

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..files import replacing
 from ..records import Camera, Patches
 from .views import pyvista
 
@@ -39,6 +40,7 @@ def preview(patches: Patches, camera: Camera, filename, size=(800, 600), edges: 
     # a light at the eye: the preview shows shape, not radiosity
     plotter.remove_all_lights()
     plotter.add_light(pv.Light(position=camera.eye, focal_point=camera.target, light_type="headlight"))
-    plotter.screenshot(str(filename))
+    with replacing(filename) as part:
+        plotter.screenshot(str(part))
     plotter.close()
     return filename

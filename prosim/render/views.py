@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..files import replacing
 from ..photometry import LUMINANCE, auto_exposure, weighted_percentile
 from ..records import Camera, Patches, Solution
 from ..scene.environment import default_camera
@@ -89,7 +90,8 @@ def render(solution: Solution, camera: Camera | None = None, filename=None,
                           quantity=quantity, label=label, clim=clim)[0]
     if filename is not None:
         import imageio.v3 as iio
-        iio.imwrite(filename, image)
+        with replacing(filename) as part:
+            iio.imwrite(part, image)
     return image
 
 
