@@ -93,7 +93,7 @@ def cmd_run(args):
     run(args.scene, args.out, method=args.method or "hemicube", solver=args.solver,
         patch_size=args.patch_size, params=_params(args.param), knobs=_params(args.knob),
         force=args.force, adaptive=args.adaptive, budget=args.budget, accuracy=args.accuracy,
-        criterion=args.criterion or "max")
+        criterion=args.criterion or "max", max_steps=args.max_steps)
 
 
 def cmd_compare(args):
@@ -158,6 +158,9 @@ def main(argv=None):
     r.add_argument("-k", "--knob", action="append", metavar="NAME=VALUE",
                    help="method parameter (repeatable)")
     r.add_argument("--solver", default="auto", help="solver name, or auto")
+    r.add_argument("--max-steps", type=int, default=10_000,
+                   help="steps the solver may take (default 10000); progressive prints how "
+                        "many it may need")
     r.add_argument("--patch-size", type=float, default=None, help="target patch edge length")
     r.add_argument("-p", "--param", action="append", metavar="NAME=VALUE",
                    help="scene parameter (repeatable)")

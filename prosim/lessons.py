@@ -75,6 +75,9 @@ def execute(path, timeout: int = 600, notebook=None) -> float:
 
     notebook = read(path) if notebook is None else notebook
     start = time.perf_counter()
+    # the kernel's own log shows errors only: not its warning, on every lesson, that it
+    # talks over local TCP without encryption (as every local Jupyter kernel does)
     NotebookClient(notebook, timeout=timeout, kernel_name="python3",
+                   extra_arguments=["--IPKernelApp.log_level=ERROR"],
                    resources={"metadata": {"path": str(Path(path).parent)}}).execute()
     return time.perf_counter() - start

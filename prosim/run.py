@@ -23,8 +23,8 @@ import os
 from pathlib import Path
 
 from . import interrupts
-from .adaptive import refine
-from .errors import ProsimError
+from .adaptive import CRITERIA, refine
+from .errors import MeshError, ProsimError
 from .files import FolderClaim, checksum_table, temporary_name, write_text
 from .formfactors import form_factors, get_method
 from .memory import measured
@@ -32,7 +32,7 @@ from .patches import make_patches
 from .render import render
 from .render.plots import convergence_plot
 from .scene.loader import load_scene
-from .solvers import solve
+from .solvers import get_solver, solve
 from .trade import choose
 
 OUTPUTS = ("solution.npz", "gouraud.png", "flat_wireframe.png", "convergence.png", "report.md")
@@ -42,7 +42,7 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         patch_size: float | None = None, params=None, knobs=None, force: bool = False,
         progress: bool = True, size=(800, 600), adaptive: float | bool | None = None,
         budget: float | None = None, accuracy: float | None = None,
-        criterion: str = "max") -> dict:
+        criterion: str = "max", max_steps: int = 10_000) -> dict:
     """Run the pipeline on a scene and write the pictures and report into ``out``.
 
     Parameters
@@ -64,6 +64,9 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
     criterion : {"max", "rms"}
         What ``adaptive`` keeps down: the worst change between neighbours, or each
         element's share of the RMS error.
+    max_steps : int
+        Steps the solver may take (a solver that would need more says so before it starts;
+        progressive, whose estimate is an upper bound, prints it and runs).
     budget, accuracy : float, optional
         Instead of ``method`` and ``knobs``: the form-factor setting predicted most accurate
         within ``budget`` seconds, or fastest to an RMS error of ``accuracy``, from the
@@ -75,6 +78,7 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         ``folder``, ``files`` (name -> Path), ``stages`` (name -> (seconds, peak bytes)),
         ``solution``.
     """
+    _check_names(method, knobs, solver, criterion, budget, accuracy)    # before any work
     out = Path(out) if out is not None else Path("prosim-out") / Path(str(scene_name)).stem
     with FolderClaim(out):
         earlier = [name for name in OUTPUTS if (out / name).exists()]
@@ -97,7 +101,7 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
 
             scene, patches, F, solution, refined, choice = _pipeline(
                 stage, scene_name, params, patch_size, method, knobs, solver, adaptive,
-                criterion, budget, accuracy, progress)
+                criterion, budget, accuracy, max_steps, progress)
 
             def pictures():
                 solution.save(parts["solution.npz"])
@@ -121,8 +125,19 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
             "solution": solution}
 
 
+def _check_names(method, knobs, solver, criterion, budget, accuracy) -> None:
+    """The names and knobs a run was given, checked (each an error listing the valid ones)
+    before a scene is loaded or a folder made."""
+    if budget is None and accuracy is None:
+        get_method(method, **dict(knobs or {}))
+    if solver != "auto":
+        get_solver(solver)
+    if criterion not in CRITERIA:
+        raise MeshError(f"criterion is {criterion!r}; give one of {CRITERIA}")
+
+
 def _pipeline(stage, scene_name, params, patch_size, method, knobs, solver, adaptive,
-              criterion, budget, accuracy, progress):
+              criterion, budget, accuracy, max_steps, progress):
     """load -> mesh -> (choose) -> form factors -> solve, or refine: each a ``stage``."""
     scene = stage("load", lambda: load_scene(scene_name, **dict(params or {})))
     patches = stage("mesh", lambda: make_patches(scene, max_edge=patch_size))
@@ -136,7 +151,8 @@ def _pipeline(stage, scene_name, params, patch_size, method, knobs, solver, adap
     if adaptive is None:
         F = stage("form factors", lambda: form_factors(patches, method, progress=progress,
                                                        **dict(knobs or {})))
-        solution = stage("solve", lambda: solve(patches, F, solver, progress=progress))
+        solution = stage("solve", lambda: solve(patches, F, solver, max_steps=max_steps,
+                                                progress=progress))
     else:
         refined = stage("refine", lambda: refine(
             patches, get_method(method, **dict(knobs or {})),

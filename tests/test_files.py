@@ -166,8 +166,8 @@ def test_a_saved_solution_that_is_not_whole_is_a_clear_error(tmp_path, solved, c
     ({"back": np.ones((24, 2))}, "back has shape"),
     ({"method": None}, "info has no 'method'"),
 ])
-def test_saved_form_factors_that_are_not_whole_are_a_clear_error(tmp_path, solved, change,
-                                                                problem):
+def test_saved_form_factors_that_are_not_whole_are_a_clear_error(
+        tmp_path, solved, change, problem):
     path = solved[0].save(tmp_path / "F.npz")
     corrupt(path, **change)
     with pytest.raises(FileError, match=problem):

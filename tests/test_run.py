@@ -83,3 +83,13 @@ def test_run_chooses_the_method_for_an_accuracy_or_a_budget_and_says_so(tmp_path
     assert main(["run", "cube_in_cube", "--out", str(tmp_path / "c"), "--budget", "9",
                  "--method", "hemicube"]) == 2
     assert "without --method" in capsys.readouterr().err
+
+
+def test_the_solver_may_be_given_more_steps_from_the_command_line(tmp_path, capsys):
+    out = tmp_path / "furnace"
+    args = ["run", "furnace", "--out", str(out), "-k", "resolution=8", "--solver", "jacobi"]
+    assert main([*args, "--max-steps", "2"]) == 2
+    assert "but max_steps is 2; raise max_steps (prosim run --max-steps)" in capsys.readouterr().err
+    assert not out.exists()
+    assert main([*args, "--max-steps", "500"]) == 0
+    assert "NOT converged" not in (out / "report.md").read_text()

@@ -11,15 +11,15 @@ import pytest
 
 from prosim import FormFactors, Solution
 from prosim.cli import main
-from prosim.errors import ProsimError, SolverError
+from prosim.errors import FormFactorError, MeshError, ProsimError, SceneError, SolverError
 from prosim.files import LOCK, PART, checksum
 from prosim.run import OUTPUTS, run
 
 SMALL = ["-k", "resolution=8", "--patch-size", "0.5"]
 
 
-def test_formfactors_writes_the_file_it_names_and_never_over_an_earlier_one(tmp_path,
-                                                                          capsys):
+def test_formfactors_writes_the_file_it_names_and_never_over_an_earlier_one(
+        tmp_path, capsys):
     out = tmp_path / "F"
     assert main(["formfactors", "furnace", "-o", str(out), *SMALL]) == 0
     assert f"wrote {out}.npz" in capsys.readouterr().out and not out.exists()
@@ -59,17 +59,31 @@ def test_a_second_run_into_a_folder_being_written_is_refused(tmp_path):
 
 def test_a_failed_run_removes_what_it_made_and_nothing_else(tmp_path):
     fresh = tmp_path / "fresh"
-    with pytest.raises(SolverError, match="unknown solver"):
-        run("furnace", fresh, solver="no_such_solver", knobs={"resolution": 8}, progress=False)
+    with pytest.raises(SceneError, match="no_such_size"):     # fails inside the run
+        run("furnace", fresh, params={"no_such_size": 1}, knobs={"resolution": 8},
+            progress=False)
     assert not fresh.exists()
     earlier = tmp_path / "earlier"
     run("furnace", earlier, knobs={"resolution": 8}, progress=False, size=(64, 48))
     (earlier / "notes.txt").write_text("mine")
     sums = {name: checksum(earlier / name) for name in OUTPUTS}
-    with pytest.raises(SolverError):
-        run("furnace", earlier, solver="no_such_solver", force=True, progress=False)
+    with pytest.raises(SolverError, match="raise max_steps"):    # after the form factors
+        run("furnace", earlier, solver="jacobi", max_steps=1, force=True, progress=False,
+            knobs={"resolution": 8})
     assert {name: checksum(earlier / name) for name in OUTPUTS} == sums
     assert sorted(p.name for p in earlier.iterdir()) == sorted([*OUTPUTS, "notes.txt"])
+
+
+@pytest.mark.parametrize("given, error, problem", [
+    ({"solver": "no_such_solver"}, SolverError, "unknown solver 'no_such_solver'"),
+    ({"method": "no_such_method"}, FormFactorError, "unknown form-factor method"),
+    ({"knobs": {"resolution": 3}}, FormFactorError, "resolution is 3"),
+    ({"criterion": "mean"}, MeshError, "criterion is 'mean'"),
+])
+def test_names_and_knobs_are_checked_before_any_work(tmp_path, given, error, problem):
+    with pytest.raises(error, match=problem):
+        run("no_such_scene", tmp_path / "out", progress=False, **given)   # not loaded
+    assert not (tmp_path / "out").exists()
 
 
 def _run_and_signal(out, signum):
@@ -90,8 +104,8 @@ def _run_and_signal(out, signum):
 
 
 @pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_an_interrupted_run_stops_at_once_and_leaves_the_earlier_run_whole(tmp_path, signum,
-                                                                         status):
+def test_an_interrupted_run_stops_at_once_and_leaves_the_earlier_run_whole(
+        tmp_path, signum, status):
     out = tmp_path / "furnace"
     run("furnace", out, knobs={"resolution": 8}, patch_size=0.5, progress=False, size=(64, 48))
     sums = {name: checksum(out / name) for name in OUTPUTS}

@@ -114,7 +114,20 @@ def write(images, filename, fps: float = 12) -> Path:
         # imageio-ffmpeg starts ffmpeg as a subprocess, which execs at once: jax's warning
         # about forking a multithreaded process does not apply to it
         warnings.filterwarnings("ignore", message="os.fork", category=RuntimeWarning)
-        # H.264 wants sizes in multiples of 16: use such sizes, or frames are resized
         with replacing(path) as part:
-            imageio.mimsave(part, images, fps=fps, macro_block_size=16)
+            imageio.mimsave(part, _padded(images, MACRO_BLOCK), fps=fps,
+                            macro_block_size=MACRO_BLOCK)
     return path
+
+
+MACRO_BLOCK = 16      # H.264 codes frames in blocks of 16 pixels
+
+
+def _padded(images, block: int) -> list:
+    """Frames (h, w, 3) padded with black at the bottom and right to multiples of ``block``:
+    the codec takes them whole, where it would resize them (and warn)."""
+    h, w = np.asarray(images[0]).shape[:2]
+    rows, columns = -h % block, -w % block
+    if not rows and not columns:
+        return list(images)
+    return [np.pad(np.asarray(image), ((0, rows), (0, columns), (0, 0))) for image in images]

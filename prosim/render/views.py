@@ -18,6 +18,8 @@ Shadings
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from ..files import replacing
@@ -42,6 +44,11 @@ def pyvista():
         import pyvista as pv
     except ImportError as exc:  # soft edge: rendering is an extra
         raise ImportError("rendering needs pyvista: pip install pyvista") from exc
+    if not os.environ.get("DISPLAY"):
+        # off screen VTK warns "bad X server connection" at every window it opens: noise
+        # where there is no display to connect to (its errors still show)
+        from vtkmodules.vtkCommonCore import vtkLogger
+        vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_ERROR)
     pv.OFF_SCREEN = True
     return pv
 

@@ -12,6 +12,7 @@ convergence would need rather than stopping silently.
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from typing import ClassVar
 
@@ -131,18 +132,23 @@ def make_problem(patches: Patches, form_factors: FormFactors | None, method=None
 
 @dataclasses.dataclass(frozen=True)
 class Solver:
-    """Base class: a frozen dataclass of knobs with init/step/done.
+    """Base class: a frozen dataclass of knobs with ``init`` and ``step`` (:func:`run` loops
+    them and decides when to stop).
 
     Class attributes: ``name`` (the registry key), ``kind`` (direct, gathering or
-    shooting), ``needs_matrix`` (False: works from rows on demand) and
+    shooting), ``needs_matrix`` (False: works from rows on demand),
     ``compare_tolerances``, the tolerances ``prosim compare`` solves at ((None,): one
-    exact solve).
+    exact solve), and ``estimate_is_bound``: :meth:`steps_needed` is an upper bound, often
+    far above what the solve takes, so it is printed and a ``max_steps`` below it is no
+    reason to refuse (otherwise the estimate is close, and such a ``max_steps`` is refused
+    before any work).
     """
 
     name: ClassVar[str] = ""
     kind: ClassVar[str] = "gathering"
     needs_matrix: ClassVar[bool] = True
     compare_tolerances: ClassVar[tuple] = COMPARE_TOLERANCES
+    estimate_is_bound: ClassVar[bool] = False
 
     def init(self, problem: Problem) -> dict:
         raise NotImplementedError
@@ -192,10 +198,13 @@ def run(solver: Solver, problem: Problem, tol: float, max_steps: int, progress: 
                               f"is about {radius:.4f} >= 1 (form factors whose rows sum above 1, "
                               "e.g. an unoccluded method in an occluded scene); use factors that "
                               "see occlusion, or solver='direct'")
-    if needed > max_steps:
+    if needed > max_steps and not solver.estimate_is_bound:
+        bound = problem.spectral_bound() if problem.matrix is not None else \
+            float((problem.reflectance + problem.transmittance).max())
         raise SolverError(f"{solver.name} would need about {needed:.3g} steps to reach "
-                          f"tol={tol} (the system converges slowly: reflectances near 1) but "
-                          f"max_steps is {max_steps}; raise max_steps, or use solver='direct'")
+                          f"tol={tol} (each step shrinks the error by about {bound:.4f}, the "
+                          f"spectral bound of rho F + tau T) but max_steps is {max_steps}; "
+                          "raise max_steps (prosim run --max-steps), or use solver='direct'")
     # the residual of each band relative to its emitted radiosity; the worst band counts
     per_band = np.abs(problem.emission).sum(axis=0)
     scale = np.where(per_band > 1e-12 * per_band.max(), per_band, per_band.max())
@@ -214,8 +223,12 @@ def run(solver: Solver, problem: Problem, tol: float, max_steps: int, progress: 
     record()
     steps = 0
     from tqdm import tqdm
-    with tqdm(total=max_steps, desc=f"solve ({solver.name})", disable=not progress,
-              unit="step") as bar:
+    if progress and solver.estimate_is_bound:
+        print(f"{solver.name}: at most about {needed:.3g} steps to tol={tol} (a bound; it "
+              f"stops when converged, or at max_steps={max_steps})", flush=True)
+    # the bar counts to the steps the solver expects, not to max_steps
+    with tqdm(total=max(1, min(max_steps, math.ceil(needed))), desc=f"solve ({solver.name})",
+              disable=not progress, unit="step") as bar:
         while history["residual"][-1] > tol and steps < max_steps:
             state = solver.step(problem, state)
             steps += 1

@@ -69,6 +69,7 @@ class ProgressiveRefinement(Solver):
     name: ClassVar[str] = "progressive"
     kind: ClassVar[str] = "shooting"
     needs_matrix: ClassVar[bool] = False
+    estimate_is_bound: ClassVar[bool] = True
 
     def __post_init__(self):
         if not (isinstance(self.shots_per_step, (int, np.integer)) and self.shots_per_step >= 1):

@@ -150,6 +150,27 @@ def coloured_cube(n=3):
     return Patches.from_corners(cube.vertices, cube.corners, which, [lamp, red, white])
 
 
+def test_progressive_is_not_refused_for_a_bound_far_above_what_it_takes(capsys):
+    """Its step estimate, n ln(tol) / ln(max rho), is an upper bound: one patch of rho 0.95
+    among dark ones makes it thousands of shots, where the solve takes far fewer. It is
+    printed, and the solve runs to convergence within a max_steps below it."""
+    cube = unit_cube(2)
+    lamp = Material("lamp", reflectance=(0.1,) * 3, emission=(1.0,) * 3)
+    dark = Material("dark", reflectance=(0.2,) * 3)
+    mirror = Material("bright", reflectance=(0.95,) * 3)
+    which = np.where(np.arange(cube.n) == 0, 0, np.where(np.arange(cube.n) == 5, 2, 1))
+    patches = Patches.from_corners(cube.vertices, cube.corners, which, [lamp, dark, mirror])
+    F = prosim.form_factors(patches, "analytic")
+    from prosim.solvers.base import make_problem
+    bound = SOLVERS["progressive"]().steps_needed(make_problem(patches, F), 1e-6)
+    solution = solve(patches, F, "progressive", tol=1e-6, max_steps=int(bound / 4),
+                     progress=True)
+    assert solution.converged and solution.steps < bound / 4
+    assert f"at most about {bound:.3g} steps" in capsys.readouterr().out
+    exact = solve(patches, F, "direct").radiosity
+    assert np.abs(solution.radiosity - exact).max() <= 1e-5 * exact.max()
+
+
 def test_progressive_runs_without_a_stored_matrix_and_matches_direct():
     patches = coloured_cube()
     from prosim.formfactors import get_method
@@ -353,6 +374,9 @@ def test_furnace_at_rho_0_9999_a_correct_value_or_a_clear_estimate(name):
     if name in ("direct", "cg"):
         solution = solve(patches, F, name, tol=1e-9)
         assert solution.converged and np.abs(solution.radiosity / exact - 1).max() <= 1e-9
+    elif SOLVERS[name].estimate_is_bound:     # progressive: its bound is told, not enforced
+        solution = solve(patches, F, name, tol=1e-9, max_steps=1000)
+        assert not solution.converged and solution.steps == 1000
     else:
         with pytest.raises(SolverError, match=r"would need about .* steps"):
             solve(patches, F, name, tol=1e-9, max_steps=1000)
