@@ -189,7 +189,7 @@ def _solver_sweep(patches, say):
     exchange = patches.areas[:, None] * F.matrix
     shot = FormFactors(exchange.T / patches.areas[:, None], patches.areas, F.method, F.parameters,
                        back=F.back)
-    exact_shot = solve(patches, shot, "direct")
+    exact_shot = solve(patches, shot, "direct", check=False)   # what it is, not physical
     reciprocal = F.reciprocity_error() <= 1e-9
     auto = choose(make_problem(patches, F))[0]
     say(f"\n{'solvers (default form factors)':40s} {'seconds':>8s} {'RMS':>9s} {'max':>9s} "

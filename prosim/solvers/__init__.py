@@ -34,7 +34,7 @@ def get_solver(solver: str | Solver = "gauss_seidel", **knobs) -> Solver:
 
 def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gauss_seidel",
           tol: float = 1e-6, max_steps: int = 10_000, method=None, progress: bool = False,
-          keep_states: bool = False, **knobs) -> Solution:
+          keep_states: bool = False, check: bool = True, **knobs) -> Solution:
     """Radiosities of ``patches`` (all three bands at once).
 
     Parameters
@@ -49,10 +49,14 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
         Relative residual to reach: max over bands of sum |E + K B - B| / sum E.
     keep_states : bool
         Keep every step's radiosities (for animations).
+    check : bool
+        Check the form factors first: finite, >= 0, rows summing to at most 1 + 0.25
+        (:func:`prosim.solvers.base.check_factors`); False skips the O(n^2) pass, and solves
+        factors that break it (an unoccluded method in an occluded scene, on purpose).
     """
     if isinstance(method, str):
         method = get_method(method)
-    problem = make_problem(patches, form_factors, method)
+    problem = make_problem(patches, form_factors, method, check)
     why = None
     if solver == "auto":
         solver, auto_knobs, why = choose(problem)
@@ -77,10 +81,12 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
 def exact_solution(patches: Patches, form_factors: FormFactors) -> Solution:
     """The solution of the factors' system to rounding, as references are made: LU up to
     DIRECT_LIMIT patches; above, where LU's n^3 would dominate, conjugate gradients to a
-    relative residual of EXACT_SOLVE_TOL."""
+    relative residual of EXACT_SOLVE_TOL. The factors are not checked: comparisons solve
+    what an unoccluded method gives an occluded scene, to show what that costs."""
     if patches.n <= DIRECT_LIMIT:
-        return solve(patches, form_factors, "direct")
-    return solve(patches, form_factors, "cg", tol=EXACT_SOLVE_TOL, max_steps=100_000)
+        return solve(patches, form_factors, "direct", check=False)
+    return solve(patches, form_factors, "cg", tol=EXACT_SOLVE_TOL, max_steps=100_000,
+                 check=False)
 
 
 def choose(problem: Problem, free_bytes: int | None = None) -> tuple[str, dict, str]:

@@ -94,8 +94,43 @@ class Problem:
         return estimate
 
 
-def make_problem(patches: Patches, form_factors: FormFactors | None, method=None) -> Problem:
-    """Check and assemble the system; every ill-posed case is an error before any work."""
+# rows may sum above 1 by a sampling method's noise (measured at the lowest settings compare
+# sweeps: hybrid and nishita to 1.034, raycast at 4 samples to 1.065, at 1 sample to 1.19, on
+# room, cornell_box, cube_in_cube and hollow_pyramid); above this, light is being made
+# (analytic, blind to occlusion, sums to 1.26 .. 2.16 on them)
+ROW_SUM_TOLERANCE = 0.25
+CHECK_ROWS = 1024           # rows checked at a time (no n x n temporaries)
+
+
+def check_factors(matrix: np.ndarray, what: str = "F") -> None:
+    """A SolverError unless the (n, n) factors are finite, >= 0, and each row sums to at
+    most 1 + ROW_SUM_TOLERANCE (light leaving a patch cannot arrive more than whole); the
+    message names the first entry or row at fault and by how much."""
+    worst, worst_row, over = 0.0, -1, 0
+    for start in range(0, len(matrix), CHECK_ROWS):
+        block = matrix[start:start + CHECK_ROWS]
+        bad = ~np.isfinite(block)
+        if bad.any() or block.min() < 0:
+            i, j = np.argwhere(bad | (np.where(bad, 0.0, block) < 0))[0]
+            raise SolverError(f"form factors: {what}[{start + i}, {j}] is "
+                              f"{block[i, j].item()!r}; form factors are finite and >= 0 "
+                              "(recompute them, or check what built them)")
+        sums = block.sum(axis=1)
+        over += int((sums > 1 + ROW_SUM_TOLERANCE).sum())
+        if sums.max() > worst:
+            worst, worst_row = float(sums.max()), start + int(sums.argmax())
+    if over:
+        raise SolverError(f"form factors: row {worst_row} of {what} sums to {worst:.4g} ({over} "
+                          f"rows above 1 + {ROW_SUM_TOLERANCE}): more light arrives than "
+                          "leaves, as when a method that ignores occlusion (analytic) meets an "
+                          "occluded scene; use a method that sees occlusion, or check=False "
+                          "to solve them anyway")
+
+
+def make_problem(patches: Patches, form_factors: FormFactors | None, method=None,
+                 check: bool = True) -> Problem:
+    """Check and assemble the system; every ill-posed case is an error before any work.
+    ``check``: also the form factors' values (:func:`check_factors`), an O(n^2) pass."""
     if not isinstance(patches, Patches):
         raise SolverError(f"solve needs prosim Patches, got {type(patches).__name__}")
     n = patches.n
@@ -122,6 +157,10 @@ def make_problem(patches: Patches, form_factors: FormFactors | None, method=None
         if tau.max() > 0 and back is None:
             raise SolverError("some patches transmit light but the form factors have no back "
                               "(transmission) factors; compute them with back=True or 'auto'")
+        if check:
+            check_factors(matrix)
+            if back is not None:
+                check_factors(back, "T")
     elif method is None:
         raise SolverError("give the form factors (prosim.form_factors(...)) or, for "
                           "progressive refinement, a form-factor method to ask rows of")

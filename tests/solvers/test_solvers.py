@@ -310,7 +310,7 @@ def test_reflectance_plus_transmittance_near_one_stays_finite_and_honest():
                       transmittance=(0.499, 0.499, 0.499))
     materials = [nearly if m.name == "frosted glass" else m for m in patches.materials]
     glassy = Patches.from_corners(patches.vertices, patches.corners, patches.material, materials,
-                                  patches.source_face, patches.region)
+                                  patches.source_face, patches.region, twin=patches.twin)
     F = prosim.form_factors(glassy, "raycast", samples=4)
     B = solve(glassy, F, "direct").radiosity
     assert np.all(np.isfinite(B)) and B.min() >= 0
@@ -433,3 +433,51 @@ def test_cg_is_preconditioned_by_the_diagonal_so_unequal_areas_cost_nothing():
     preconditioned = _cg_steps(S, A / rho * E, A / rho, relative, 1e-9)
     plain = _cg_steps(S, A / rho * E, np.ones(lit.n), relative, 1e-9)
     assert abs(run.steps - preconditioned) <= 1 and plain >= 1.5 * run.steps
+
+
+def _with_matrix(F, matrix):
+    return FormFactors(matrix, F.areas, F.method, F.parameters, back=F.back)
+
+
+@pytest.mark.parametrize("damage, problem", [
+    (lambda m: m.__setitem__((3, 7), np.nan), r"F\[3, 7\] is nan"),
+    (lambda m: m.__setitem__((5, 2), np.inf), r"F\[5, 2\] is inf"),
+    (lambda m: m.__setitem__((4, 1), -0.2), r"F\[4, 1\] is -0.2"),
+    (lambda m: m.__imul__(2.0), r"row \d+ of F sums to 2 \(24 rows above 1 \+ 0.25\)"),
+    (lambda m: m[6].__imul__(1.3), r"row 6 of F sums to 1.3 \(1 rows above"),
+])
+@pytest.mark.parametrize("name", ["direct", "jacobi"])
+def test_form_factors_that_cannot_be_are_refused_before_solving(damage, problem, name):
+    """NaN, negative, or rows summing past 1: B = E or -5e15 once came back without a word."""
+    patches, F = furnace(0.5)
+    matrix = np.array(F.matrix)
+    damage(matrix)
+    with pytest.raises(SolverError, match=problem):
+        solve(patches, _with_matrix(F, matrix), name)
+
+
+def test_unchecked_factors_are_solved_as_they_are():
+    patches, F = furnace(0.5)
+    matrix = np.array(F.matrix)
+    matrix[6] *= 1.3                   # physically impossible, and asked for on purpose
+    solution = solve(patches, _with_matrix(F, matrix), "direct", check=False)
+    assert solution.radiosity[6, 0] > solve(patches, F, "direct").radiosity[6, 0]
+
+
+@pytest.mark.parametrize("name", sorted(prosim.formfactors.METHODS))
+def test_the_row_check_passes_every_method_that_sees_occlusion_and_stops_one_blind_to_it(name):
+    """At the cheapest setting prosim compare sweeps, on a scene where a cube blocks: the
+    methods that see occlusion keep their rows within 1 + ROW_SUM_TOLERANCE, analytic does
+    not (light through the cube)."""
+    from prosim.formfactors import METHODS
+    from prosim.solvers.base import ROW_SUM_TOLERANCE
+
+    patches = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.5)
+    F = prosim.form_factors(patches, name, **METHODS[name].compare_quick_settings[0])
+    if METHODS[name].handles_occlusion:
+        assert F.row_sums().max() <= 1 + ROW_SUM_TOLERANCE
+        solve(patches, F, "direct")
+    else:
+        assert F.row_sums().max() > 1 + ROW_SUM_TOLERANCE
+        with pytest.raises(SolverError, match="ignores occlusion"):
+            solve(patches, F, "direct")
