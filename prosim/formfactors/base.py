@@ -30,7 +30,8 @@ _CACHE_LOCK = threading.RLock()   # builds may ask for other cached data
 
 def cached_on(patches: Patches, key: str, build):
     """``build(patches)``, kept while ``patches`` lives (patches are immutable): per-patch data
-    that many pairs or rows share, such as a BVH or Gauss rules."""
+    that many pairs or rows share, such as a BVH or Gauss rules. Any immutable record will
+    do (the solvers keep on FormFactors that their values were checked)."""
     slot = (id(patches), key)
     with _CACHE_LOCK:
         hit = _CACHE.get(slot)

@@ -19,7 +19,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import SolverError
-from ..formfactors.base import FormFactorMethod
+from ..formfactors.base import FormFactorMethod, cached_on
 from ..records import FormFactors, Patches, Solution
 
 # the tolerances ``prosim compare`` sweeps an iterative solver over
@@ -127,6 +127,13 @@ def check_factors(matrix: np.ndarray, what: str = "F") -> None:
                           "to solve them anyway")
 
 
+def _check_values(form_factors: FormFactors) -> bool:
+    check_factors(np.asarray(form_factors.matrix))
+    if form_factors.back is not None:
+        check_factors(np.asarray(form_factors.back), "T")
+    return True
+
+
 def make_problem(patches: Patches, form_factors: FormFactors | None, method=None,
                  check: bool = True) -> Problem:
     """Check and assemble the system; every ill-posed case is an error before any work.
@@ -157,10 +164,8 @@ def make_problem(patches: Patches, form_factors: FormFactors | None, method=None
         if tau.max() > 0 and back is None:
             raise SolverError("some patches transmit light but the form factors have no back "
                               "(transmission) factors; compute them with back=True or 'auto'")
-        if check:
-            check_factors(matrix)
-            if back is not None:
-                check_factors(back, "T")
+        if check:      # once per (immutable) FormFactors: solving it again costs nothing more
+            cached_on(form_factors, "values checked", _check_values)
     elif method is None:
         raise SolverError("give the form factors (prosim.form_factors(...)) or, for "
                           "progressive refinement, a form-factor method to ask rows of")

@@ -481,3 +481,16 @@ def test_the_row_check_passes_every_method_that_sees_occlusion_and_stops_one_bli
         assert F.row_sums().max() > 1 + ROW_SUM_TOLERANCE
         with pytest.raises(SolverError, match="ignores occlusion"):
             solve(patches, F, "direct")
+
+
+def test_form_factors_are_checked_once_however_often_they_are_solved(monkeypatch):
+    import prosim.solvers.base as base
+
+    patches, F = furnace(0.5)
+    calls = []
+    monkeypatch.setattr(base, "check_factors", lambda *a: calls.append(a[1:]))
+    for _ in range(3):
+        solve(patches, F, "direct")
+    assert calls == [()]
+    solve(patches, _with_matrix(F, F.matrix), "direct")         # other factors: checked
+    assert len(calls) == 2
