@@ -3,7 +3,8 @@
 The pipeline (one way): ``load_scene`` -> Scene -> ``make_patches`` -> Patches ->
 ``form_factors`` -> FormFactors -> ``solve`` -> Solution -> ``render``.
 """
-from .errors import MaterialError, MeshError, ProsimError, SceneError, SceneFileError
+from .errors import (FileError, FormFactorError, MaterialError, MemoryShortError, MeshError,
+                     ProsimError, RenderError, SceneError, SceneFileError, SolverError)
 from .formfactors import form_factors, view_factor
 from .materials import Material
 from .patches import make_patches
@@ -16,4 +17,5 @@ from .solvers import solve
 __version__ = "0.1.0"
 __all__ = ["load_scene", "make_patches", "form_factors", "view_factor", "solve", "render", "Scene",
            "Patches", "FormFactors", "Solution", "Camera", "Material",
-           "ProsimError", "SceneError", "SceneFileError", "MaterialError", "MeshError"]
+           "ProsimError", "SceneError", "SceneFileError", "MaterialError", "MeshError",
+           "FormFactorError", "SolverError", "FileError", "RenderError", "MemoryShortError"]

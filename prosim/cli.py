@@ -17,18 +17,24 @@ from .interrupts import EXIT_STATUS, Terminated, stopping_on_signals
 from .lessons import execute, lessons, write_student_copies
 from .patches import make_patches
 from .render.preview import preview
+from .render.views import check_picture
 from .report import scene_summary
 from .run import run
 from .scene.loader import available_scenes, describe, load_scene
 
 
-def _params(pairs):
-    """['a=1', 'b=x'] -> {'a': 1, 'b': 'x'} (numbers and booleans parsed)."""
+def _params(pairs, option: str = "-p"):
+    """['a=1', 'b=x'] -> {'a': 1, 'b': 'x'} (numbers and booleans parsed); a name given
+    twice, an empty name, or a number that is not finite is an error naming it."""
     out = {}
     for pair in pairs or []:
-        if "=" not in pair:
-            raise ProsimError(f"scene parameter {pair!r} must look like name=value")
-        key, value = pair.split("=", 1)
+        key, equals, value = pair.partition("=")
+        key = key.strip()
+        if not equals or not key.isidentifier():
+            raise ProsimError(f"{option} {pair!r} must look like name=value (a name such as "
+                              "height, then =, then its value)")
+        if key in out:
+            raise ProsimError(f"{option} {key} is given twice; give it once")
         for cast in (int, float):
             try:
                 value = cast(value)
@@ -37,8 +43,16 @@ def _params(pairs):
                 pass
         else:
             value = {"true": True, "false": False}.get(value.lower(), value)
+        if isinstance(value, float) and not np.isfinite(value):
+            raise ProsimError(f"{option} {key}={value} is not a finite number; give a number "
+                              "such as 1.5")
         out[key] = value
     return out
+
+
+def _finite(option: str, value) -> None:
+    if value is not None and value is not True and not np.isfinite(value):
+        raise ProsimError(f"{option} is {value}; give a finite number")
 
 
 def cmd_scenes(args):
@@ -47,7 +61,11 @@ def cmd_scenes(args):
 
 
 def _load(args):
-    scene = load_scene(args.scene, **_params(args.param))
+    params = _params(args.param)
+    if args.patch_size is not None and not (np.isfinite(args.patch_size) and args.patch_size > 0):
+        raise ProsimError(f"--patch-size is {args.patch_size}; give a positive patch edge in "
+                          "scene units")
+    scene = load_scene(args.scene, **params)
     return scene, make_patches(scene, max_edge=args.patch_size)
 
 
@@ -58,6 +76,7 @@ def cmd_info(args):
 
 def cmd_preview(args):
     refuse_overwrite(args.output, args.force, "", "give another -o")
+    check_picture((args.width, args.height))
     scene, patches = _load(args)
     preview(patches, scene.camera, args.output, size=(args.width, args.height))
     print(f"wrote {args.output} ({patches.n} patches)")
@@ -66,8 +85,9 @@ def cmd_preview(args):
 def cmd_formfactors(args):
     out = npz_path(args.output)                # the name it will be written under
     refuse_overwrite(out, args.force, "", "give another -o")
+    method = get_method(args.method, **_params(args.knob, "-k"))     # before any work
     scene, patches = _load(args)
-    F = form_factors(patches, args.method, progress=True, **_params(args.knob))
+    F = form_factors(patches, method, progress=True)
     F.save(out)
     sums = F.row_sums()
     print(f"{scene.name}: {patches.n} patches, method {F.method} {F.parameters}")
@@ -77,13 +97,15 @@ def cmd_formfactors(args):
     if F.back is not None:
         rows = int(np.count_nonzero(F.back.any(axis=1)))
         print(f"  transmission (back) factors for {rows} transmitting patches")
-    if not get_method(args.method, **_params(args.knob)).handles_occlusion:
+    if not get_method(args.method, **_params(args.knob, "-k")).handles_occlusion:
         print(f"  ({F.method} ignores occlusion: where something blocks the view, rows sum "
               "to more than 1)")
     print(f"wrote {out}")
 
 
 def cmd_run(args):
+    for option in ("patch_size", "adaptive", "budget", "accuracy"):
+        _finite("--" + option.replace("_", "-"), getattr(args, option))
     if (args.budget is not None or args.accuracy is not None) and (args.method or args.knob):
         raise ProsimError("--budget and --accuracy choose the method and its knobs: give them "
                           "without --method and -k")
@@ -91,7 +113,7 @@ def cmd_run(args):
         raise ProsimError(f"--criterion {args.criterion} says how --adaptive refines: give "
                           "--adaptive too (with or without a threshold)")
     run(args.scene, args.out, method=args.method or "hemicube", solver=args.solver,
-        patch_size=args.patch_size, params=_params(args.param), knobs=_params(args.knob),
+        patch_size=args.patch_size, params=_params(args.param), knobs=_params(args.knob, "-k"),
         force=args.force, adaptive=args.adaptive, budget=args.budget, accuracy=args.accuracy,
         criterion=args.criterion or "max", max_steps=args.max_steps)
 

@@ -8,8 +8,8 @@ Two sweeps on one scene's patches, each against a reference:
   Time: the matrix's seconds. Error: of the radiosity, against the reference solution.
 - **solvers**: every solver at each of its ``compare_tolerances``, on the default method's
   matrix. Time: the solve's seconds (after a first solve that compiles the jax kernels).
-  Error: against ``direct`` on the same matrix (the solver's own error); for shooting on a
-  matrix that is not reciprocal, against ``direct`` on the system shooting solves.
+  Error: against ``direct`` on the same matrix (the solver's own error). Every solver solves
+  that matrix's system, reciprocal or not: ``progressive`` shoots its columns.
 
 Errors are luminance differences per patch over the luminance that the reference's
 exposure shows near white (as :func:`prosim.render.comparison` maps them): area-weighted
@@ -184,22 +184,13 @@ def _form_factor_sweep(patches, reference, settings, say):
 def _solver_sweep(patches, say):
     F = form_factors(patches)
     exact = solve(patches, F, "direct")
-    # shooting sends B_i A_i F_ij to patch j, as if F_ji = A_i F_ij / A_j: where F is not
-    # reciprocal (the hemicube's) that is another system, and direct on it is the measure
-    exchange = patches.areas[:, None] * F.matrix
-    shot = FormFactors(exchange.T / patches.areas[:, None], patches.areas, F.method, F.parameters,
-                       back=F.back)
-    exact_shot = solve(patches, shot, "direct", check=False)   # what it is, not physical
-    reciprocal = F.reciprocity_error() <= 1e-9
+    # progressive shoots the stored matrix's columns F_*i: F's own system, reciprocal or not
+    # (only its rows on demand, with no matrix, take F_ji = A_i F_ij / A_j), so direct on F
+    # is every solver's measure and there is no other system to footnote
     auto = choose(make_problem(patches, F))[0]
     say(f"\n{'solvers (default form factors)':40s} {'seconds':>8s} {'RMS':>9s} {'max':>9s} "
         f"{'pictured':>9s} steps", flush=True)
-    footnote = "" if reciprocal else (
-        f"† progressive shoots as if F_ji = A_i F_ij / A_j, another system where F is not "
-        f"reciprocal: its solution differs from F's by "
-        f"{luminance_error(exact_shot.radiosity, exact)[0]:.1e} RMS; it is measured against "
-        "direct on that system.")
-    say(footnote, flush=True)
+    footnote = ""
     trials = []
     for name in SOLVERS:
         tolerances = SOLVERS[name].compare_tolerances
@@ -215,13 +206,10 @@ def _solver_sweep(patches, say):
                                     *(float("nan"),) * 3, False, f"no solution: {exc}"))
                 continue
             seconds = time.perf_counter() - start
-            shoots = name == "progressive" and not reciprocal
-            errors = luminance_error(solution.radiosity, exact_shot if shoots else exact)
+            errors = luminance_error(solution.radiosity, exact)
             rms, largest, _ = errors
             default = name == auto and (tol is None or tol == 1e-6)
             note = f"{solution.steps} steps" + (" (auto's pick)" if default else "")
-            if shoots:
-                note += " (against the system it shoots †)"
             trial = Trial("solvers", name, knobs, seconds, *errors, default, note)
             trials.append(trial)
             say(f"{trial.label:40s} {seconds:8.2f} {rms:9.2e} {largest:9.2e} "

@@ -30,6 +30,10 @@ class SolverError(ProsimError):
     """A solver cannot solve the problem it was given."""
 
 
+class RenderError(ProsimError, ValueError):
+    """A picture cannot be drawn as asked: a bad size, camera, shading or quantity."""
+
+
 class FileError(ProsimError, ValueError):
     """A file PROSIM reads is missing, truncated, corrupt, of another kind, or does not match
     what it should belong to."""

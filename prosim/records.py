@@ -41,14 +41,27 @@ class Camera:
 
     def __post_init__(self):
         for name in ("eye", "target", "up"):
-            value = np.asarray(getattr(self, name), dtype=float)
+            try:
+                value = np.asarray(getattr(self, name), dtype=float)
+            except (TypeError, ValueError):
+                value = np.full(0, np.nan)
             if value.shape != (3,) or not np.all(np.isfinite(value)):
                 raise SceneError(f"camera {name} must be three finite numbers, got {getattr(self, name)!r}")
             object.__setattr__(self, name, tuple(float(v) for v in value))
-        if np.allclose(self.eye, self.target):
+        view = np.subtract(self.target, self.eye)
+        if np.linalg.norm(view) <= 1e-12 * max(1.0, np.abs(self.eye).max()):
             raise SceneError(f"camera eye and target are the same point {self.eye}; move the eye back")
-        if not 1.0 <= float(self.fov) <= 170.0:
-            raise SceneError(f"camera fov is {self.fov} degrees; use a value in [1, 170]")
+        up = np.asarray(self.up)
+        if np.linalg.norm(up) == 0:
+            raise SceneError("camera up is (0, 0, 0); give the direction that is up in the "
+                             "picture, e.g. (0, 0, 1)")
+        if np.linalg.norm(np.cross(view / np.linalg.norm(view), up / np.linalg.norm(up))) < 1e-6:
+            raise SceneError(f"camera up {self.up} is along the view (from {self.eye} to "
+                             f"{self.target}), so the picture has no up; give an up across "
+                             "the view, e.g. (0, 0, 1) for a level view")
+        if isinstance(self.fov, bool) or not isinstance(self.fov, (int, float, np.number)) \
+                or not 1.0 <= float(self.fov) <= 170.0:
+            raise SceneError(f"camera fov is {self.fov!r} degrees; use a value in [1, 170]")
 
 
 @dataclass(frozen=True)
@@ -126,8 +139,8 @@ class Scene:
         for i, m in enumerate(self.materials):
             if m.name == name:
                 return i
-        raise KeyError(f"scene {self.name!r} has no material {name!r}; it has "
-                       f"{', '.join(m.name for m in self.materials)}")
+        raise SceneError(f"scene {self.name!r} has no material {name!r}; it has "
+                         f"{', '.join(m.name for m in self.materials)}")
 
 
 @dataclass(frozen=True)
@@ -493,6 +506,8 @@ class FormFactors:
         data, info = files.read_npz(path, "form factors")
         _require(path, data, info, ("matrix", "areas"),
                  ("method", "parameters", "cost", "repairs"))
+        _check_info(path, info, {"method": str, "parameters": dict, "cost": dict,
+                                 "repairs": list})
         n = len(data["areas"])
         _check_array(path, "areas", data["areas"], (n,), positive=True)
         _check_array(path, "matrix", data["matrix"], (n, n))
@@ -512,6 +527,25 @@ def _require(path, data: dict, info: dict, arrays, fields) -> None:
         if key not in info:
             raise FileError(f"{path}'s info has no {key!r}; it was not written by PROSIM's "
                             "save, or not whole")
+
+
+def _check_info(path, info: dict, kinds: dict) -> None:
+    """A FileError naming the first info field that is not of its kind (field -> type, or
+    "count": an integer >= 0, "seconds": a number >= 0)."""
+    for key, kind in kinds.items():
+        value = info[key]
+        if kind == "count":
+            fits = isinstance(value, int) and not isinstance(value, bool) and value >= 0
+        elif kind == "seconds":
+            fits = isinstance(value, (int, float)) and not isinstance(value, bool) and \
+                np.isfinite(value) and value >= 0
+        else:
+            fits = isinstance(value, kind)
+        if not fits:
+            wanted = {"count": "a whole number >= 0", "seconds": "a number of seconds >= 0"}.get(
+                kind, getattr(kind, "__name__", str(kind)))
+            raise FileError(f"{path}: {key} is {value!r}, not {wanted}; the file was not "
+                            "written by PROSIM's save, or was changed")
 
 
 def _check_array(path, name: str, value: np.ndarray, shape: tuple, positive=False) -> None:
@@ -624,6 +658,8 @@ class Solution:
                                 "check_report=False")
         _require(path, data, info, ("radiosity", "areas"),
                  ("solver", "parameters", "steps", "converged", "seconds", "materials"))
+        _check_info(path, info, {"solver": str, "parameters": dict, "steps": "count",
+                                 "converged": bool, "seconds": "seconds"})
         n = len(data["areas"])
         _check_array(path, "areas", data["areas"], (n,), positive=True)
         _check_array(path, "radiosity", data["radiosity"], (n, 3))
@@ -636,6 +672,8 @@ class Solution:
             if data["corners"].shape != (n, 4):
                 raise FileError(f"{path}: corners has shape {data['corners'].shape}, expected "
                                 f"{(n, 4)} for its {n} radiosities; the file is not consistent")
+            vertices = data["vertices"]
+            _check_array(path, "vertices", vertices, (len(vertices), 3))
             try:
                 materials = [Material(**m) for m in info["materials"]]
                 patches = Patches.from_corners(data["vertices"], data["corners"],
@@ -646,6 +684,11 @@ class Solution:
                     patches = dataclasses.replace(patches, camera=Camera(**info["camera"]))
             except (ProsimError, TypeError, IndexError, ValueError) as exc:
                 raise FileError(f"{path}: its patches cannot be rebuilt ({exc})") from None
+            if not np.allclose(patches.areas, data["areas"], rtol=1e-9, atol=0):
+                worst = int(np.argmax(np.abs(patches.areas - data["areas"])))
+                raise FileError(f"{path}: its areas do not match its patches (patch {worst}: "
+                                f"{data['areas'][worst]!r} saved, {patches.areas[worst]!r} from "
+                                "its corners); the file is not consistent")
         history = {k[len("history_"):]: v for k, v in data.items() if k.startswith("history_")}
         return cls(data["radiosity"], data["areas"], info["solver"], info["parameters"],
                    info["steps"], info["converged"], info["seconds"], history, (), patches,

@@ -24,7 +24,8 @@ from pathlib import Path
 
 from . import interrupts
 from .adaptive import CRITERIA, refine
-from .errors import MeshError, ProsimError
+from .bounds import Knob, check_knobs
+from .errors import MeshError, ProsimError, SolverError
 from .files import FolderClaim, checksum_table, temporary_name, write_text
 from .formfactors import form_factors, get_method
 from .memory import measured
@@ -33,6 +34,7 @@ from .render import render
 from .render.plots import convergence_plot
 from .scene.loader import load_scene
 from .solvers import get_solver, solve
+from .solvers.base import RUN_KNOBS
 from .trade import choose
 
 OUTPUTS = ("solution.npz", "gouraud.png", "flat_wireframe.png", "convergence.png", "report.md")
@@ -78,7 +80,8 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         ``folder``, ``files`` (name -> Path), ``stages`` (name -> (seconds, peak bytes)),
         ``solution``.
     """
-    _check_names(method, knobs, solver, criterion, budget, accuracy)    # before any work
+    _check_names(method, knobs, solver, criterion, budget, accuracy, max_steps,   # before
+                 patch_size, adaptive)                                           # any work
     out = Path(out) if out is not None else Path("prosim-out") / Path(str(scene_name)).stem
     with FolderClaim(out):
         earlier = [name for name in OUTPUTS if (out / name).exists()]
@@ -125,7 +128,15 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
             "solution": solution}
 
 
-def _check_names(method, knobs, solver, criterion, budget, accuracy) -> None:
+# the numbers a run takes beside the method's and solver's knobs
+RUN_NUMBERS = {"patch_size": Knob(1e-6, 1e6, why="a patch edge in scene units"),
+               "budget": Knob(1e-9, 1e7, why="seconds"),
+               "accuracy": Knob(1e-9, 1, why="an RMS radiosity error, relative"),
+               "adaptive": Knob(1e-9, 1, why="a change in light, as a fraction of white")}
+
+
+def _check_names(method, knobs, solver, criterion, budget, accuracy, max_steps, patch_size,
+                 adaptive) -> None:
     """The names and knobs a run was given, checked (each an error listing the valid ones)
     before a scene is loaded or a folder made."""
     if budget is None and accuracy is None:
@@ -134,6 +145,11 @@ def _check_names(method, knobs, solver, criterion, budget, accuracy) -> None:
         get_solver(solver)
     if criterion not in CRITERIA:
         raise MeshError(f"criterion is {criterion!r}; give one of {CRITERIA}")
+    check_knobs("run", {"max_steps": max_steps}, RUN_KNOBS, SolverError)
+    numbers = {"patch_size": patch_size, "budget": budget, "accuracy": accuracy,
+               "adaptive": None if adaptive is True else adaptive}
+    check_knobs("run", {k: v for k, v in numbers.items() if v is not None}, RUN_NUMBERS,
+                ProsimError)
 
 
 def _pipeline(stage, scene_name, params, patch_size, method, knobs, solver, adaptive,

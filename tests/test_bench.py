@@ -63,5 +63,13 @@ def test_the_adaptive_bench_runs_a_small_case_and_its_errors_fall(tmp_path, caps
     printed = capsys.readouterr().out
     assert "equal error" in printed and "observed order" in printed
     assert len(list(tmp_path.glob("cube_in_cube_*_mesh.png"))) == 4
-    with pytest.raises(ValueError, match="no series.*'rms four-way'"):
+    with pytest.raises(ProsimError, match="no series.*'rms four-way'"):
         bench_adaptive(out=tmp_path, thresholds={"rms 4": (3e-3,)})
+    # its pictures are not overwritten without force, and that is found before any work
+    before = {p: p.read_bytes() for p in tmp_path.glob("*.png")}
+    with pytest.raises(ProsimError, match=r"cube_in_cube_max_uniform_mesh.png exists \(an "
+                       r"earlier bench's picture\); give another --out, or --force"):
+        bench_adaptive(out=tmp_path, cases={"cube_in_cube": (0.7, 0.175)},
+                       thresholds={"max": (0.2,)})
+    assert "prosim bench adaptive" not in capsys.readouterr().out
+    assert {p: p.read_bytes() for p in tmp_path.glob("*.png")} == before

@@ -152,6 +152,22 @@ def corrupt(path, **changes):
     ({"material": np.full(24, 7)}, "its patches cannot be rebuilt"),
     ({"irradiance": np.ones((24, 2))}, "irradiance has shape"),
     ({"radiosity": np.array([["a", "b", "c"]] * 24)}, "radiosity holds"),
+    ({"radiosity": np.full((24, 3), np.inf)}, "radiosity has inf at"),
+    ({"radiosity": np.ones(24)}, r"radiosity has shape \(24,\)"),
+    ({"areas": np.zeros(24)}, "areas must be > 0"),
+    ({"areas": np.full(24, np.nan)}, "areas has nan"),
+    ({"areas": np.ones(24)}, "its areas do not match its patches"),
+    ({"vertices": np.full((26, 3), np.nan)}, "vertices has nan at"),
+    ({"corners": np.full((24, 4), 999)}, "its patches cannot be rebuilt"),
+    ({"materials": [{"name": "glow", "reflectance": [2, 2, 2]}]}, "its patches cannot be rebuilt"),
+    ({"materials": [{"colour": "red"}]}, "its patches cannot be rebuilt"),
+    ({"camera": {"eye": [0, 0, 0], "target": [0, 0, 0]}}, "its patches cannot be rebuilt"),
+    ({"camera": {"eye": [0, 0, 0]}}, "its patches cannot be rebuilt"),
+    ({"steps": "many"}, "steps is 'many'"),
+    ({"steps": -1}, "steps is -1"),
+    ({"converged": "yes"}, "converged is 'yes'"),
+    ({"seconds": "fast"}, "seconds is 'fast'"),
+    ({"parameters": [1, 2]}, "parameters is"),
 ])
 def test_a_saved_solution_that_is_not_whole_is_a_clear_error(tmp_path, solved, change, problem):
     path = solved[1].save(tmp_path / "B.npz")
@@ -165,6 +181,15 @@ def test_a_saved_solution_that_is_not_whole_is_a_clear_error(tmp_path, solved, c
     ({"matrix": np.full((24, 24), np.inf)}, "matrix has inf at"),
     ({"back": np.ones((24, 2))}, "back has shape"),
     ({"method": None}, "info has no 'method'"),
+    ({"matrix": np.full((24, 24), np.nan)}, "matrix has nan at"),
+    ({"matrix": np.array([["x"] * 24] * 24)}, "matrix holds"),
+    ({"matrix": np.ones(24)}, r"matrix has shape \(24,\), expected \(24, 24\)"),
+    ({"areas": np.ones((24, 2))}, "areas has shape"),
+    ({"areas": -np.ones(24)}, "areas must be > 0"),
+    ({"back": np.full((24, 24), -np.inf)}, "back has -inf at"),
+    ({"matrix": None}, "has no array 'matrix'"),
+    ({"parameters": "resolution=3"}, "parameters is 'resolution=3'"),
+    ({"method": 3}, "method is 3"),
 ])
 def test_saved_form_factors_that_are_not_whole_are_a_clear_error(
         tmp_path, solved, change, problem):

@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1] / "prosim"
 # lowest first; a unit imports only units of lower rows (units of one row are independent)
 LAYERS = [
     ("errors",),
-    ("quick", "registry", "memory", "files", "interrupts"),
+    ("quick", "registry", "memory", "files", "interrupts", "bounds"),
     ("materials",),
     ("geometry", "polygons", "photometry"),
     ("records",),

@@ -22,7 +22,7 @@ def test_rendering_without_a_display_prints_no_vtk_warning():
             "from prosim.materials import Material\n"
             "p = unit_cube(2, material=Material('g', reflectance=(0.5,) * 3, emission=(1,) * 3))\n"
             "s = prosim.solve(p, prosim.form_factors(p, 'analytic'), 'direct')\n"
-            "prosim.render(s, prosim.Camera(eye=(0.5, 0.5, 0.9), target=(0.5, 0.5, 0)),"
+            "prosim.render(s, prosim.Camera(eye=(0.5, 0.5, 0.9), target=(0.5, 0.5, 0), up=(0, 1, 0)),"
             " size=(32, 24))\nprint('drawn')\n")
     env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,

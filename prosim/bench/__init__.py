@@ -12,7 +12,7 @@ from ..patches import default_max_edge, make_patches
 from ..quick import quick as quick_mode
 from ..report import to_json
 from ..scene.loader import available_scenes, load_scene
-from .adaptive import bench_adaptive
+from .adaptive import bench_adaptive, refuse_earlier_pictures
 from .formfactors import bench_formfactors
 from .peers import bench_peers
 from .plots import plot_all
@@ -120,13 +120,17 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     from pathlib import Path
 
     table = benches()
-    if what != "all":
-        return table[what](quick=quick)
     out = Path(out)
+    # the benches that write files write them under ``out``
+    writes = {"adaptive": lambda quick: bench_adaptive(quick, out / "adaptive", force=force)}
+    if what != "all":
+        return writes.get(what, table[what])(quick=quick)
     refuse_overwrite(out / "bench.json", force, "an earlier bench", "give another --out")
+    refuse_earlier_pictures(out / "adaptive", force=force, quick=quick)
     record = {"machine": machine(), "quick": bool(quick or quick_mode()),
               "benches": {}}
     for name, bench in table.items():
+        bench = writes.get(name, bench)
         print(f"\n===== prosim bench {name}", flush=True)
         tee = _Tee(sys.stdout)
         start = time.perf_counter()

@@ -49,6 +49,8 @@ import time
 from pathlib import Path
 
 from ..adaptive import mesh_error, refine, substructure
+from ..errors import ProsimError
+from ..files import refuse_overwrite
 from ..formfactors import get_method
 from ..patches import make_patches
 from ..patches.hierarchy import Hierarchy
@@ -69,8 +71,9 @@ PICTURED = {"max": 0.1, "rms": 1.4e-3}    # the runs drawn, beside the uniform m
 
 
 def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
-                   thresholds=None) -> list[dict]:
-    """Prints the tables and writes the pictures; returns a dict per mesh measured.
+                   thresholds=None, force: bool = False) -> list[dict]:
+    """Prints the tables and writes the pictures into ``out`` (earlier pictures there only
+    with ``force``: refused before any work); returns a dict per mesh measured.
 
     ``cases`` ({scene: (patch size, reference element size)}) and ``thresholds``
     ({series of :data:`SERIES`: thresholds}; the run of each series in :data:`PICTURED`
@@ -81,17 +84,18 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
     quick = quick or quick_mode()
     method = get_method("hemicube", resolution=16 if quick else 32)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    print(f"prosim bench adaptive: hemicube {method.resolution}, {os.cpu_count()} cores; "
-          f"pictures in {out}/")
-    records = []
     if cases is None:
         cases = QUICK_CASES if quick else CASES
     thresholds = THRESHOLDS if thresholds is None else thresholds
     unknown = sorted(set(thresholds) - set(SERIES))
     if unknown:
-        raise ValueError(f"bench_adaptive: no series {unknown}; thresholds are keyed by "
-                         f"{list(SERIES)}")
+        raise ProsimError(f"bench_adaptive: no series {unknown}; thresholds are keyed by "
+                          f"{list(SERIES)}")
+    refuse_earlier_pictures(out, cases, thresholds, force)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"prosim bench adaptive: hemicube {method.resolution}, {os.cpu_count()} cores; "
+          f"pictures in {out}/")
+    records = []
     for scene_name, (base, fine) in cases.items():
         patches = make_patches(load_scene(scene_name), max_edge=base)
         root = Hierarchy.of(patches)
@@ -206,10 +210,28 @@ def _at_equal_error(runs, column, target):
     return None
 
 
+def refuse_earlier_pictures(out, cases=None, thresholds=None, force: bool = False,
+                            quick: bool = False) -> None:
+    """A ProsimError, before any work, if a picture the bench would write is in ``out``
+    and ``force`` is not set."""
+    if cases is None:
+        cases = QUICK_CASES if quick or quick_mode() else CASES
+    thresholds = THRESHOLDS if thresholds is None else thresholds
+    for scene_name in cases:
+        for name in (n for n in PICTURED if n in thresholds):
+            for label in ("uniform", "adaptive"):
+                refuse_overwrite(_picture(Path(out), scene_name, name, label), force,
+                                 "an earlier bench's picture", "give another --out")
+
+
+def _picture(out: Path, scene_name: str, criterion: str, label: str) -> Path:
+    return out / f"{scene_name}_{criterion}_{label}_mesh.png"
+
+
 def _pictures(out, scene_name, criterion, uniform, adaptive):
     """The element meshes over the shaded images: an adaptive one (by ``criterion``) and
     the uniform one nearest it in size."""
     for label, run in (("uniform", uniform), ("adaptive", adaptive)):
-        path = out / f"{scene_name}_{criterion}_{label}_mesh.png"
+        path = _picture(out, scene_name, criterion, label)
         render(run[2], filename=path, wireframe=True, size=(1024, 768))
         print(f"  {path}: {len(run[1].leaves)} elements")

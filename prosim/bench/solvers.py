@@ -110,9 +110,7 @@ def _notes(name, solution, error, reciprocal):
     note = f"max diff to direct {error:.1e}"
     if name == "cg" and not reciprocal:
         note += " (BiCGSTAB: the hemicube's factors are not reciprocal)"
-    if name == "progressive":
-        if not reciprocal:
-            note += " (shooting uses F_ji = A_i F_ij / A_j: another system)"
+    if name == "progressive":    # it shoots the matrix's columns: F's own system, as direct
         unshot = solution.history["unshot"] / solution.history["unshot"][0]
         t = solution.history["seconds"]
         marks = [f"{p:g}: {t[np.argmax(unshot <= p)]:.2f} s" for p in (0.1, 0.01, 1e-3)

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import ProsimError
 from ..files import FolderClaim, write_text
-from ..formfactors import form_factors
+from ..formfactors import form_factors, get_method
 from ..patches import make_patches
 from ..photometry import auto_exposure
 from ..records import Solution
@@ -55,7 +55,13 @@ def _pairs(texts, what):
         if "=" not in text:
             raise DesignError(f"{what} {text!r} must look like part=value")
         name, value = text.split("=", 1)
-        out[name] = float(value)
+        try:
+            out[name] = float(value)
+        except ValueError:
+            out[name] = np.nan
+        if not np.isfinite(out[name]) or out[name] < 0:
+            raise DesignError(f"{what} {text!r}: {value!r} is not a number >= 0; give one such "
+                              "as 100")
     return out
 
 
@@ -67,6 +73,8 @@ def design(scene_name, out=None, parts=(), at_least=(), uniform=(), vary=(), lig
     (before / after: flux, and per part its mean lux and min / mean) and ``folder``."""
     stem = Path(str(scene_name)).stem
     out = Path(out) if out is not None else Path("prosim-out") / f"design-{stem}"
+    method = get_method("hemicube", resolution=resolution)        # checked before any work
+    targets, uniformities = _pairs(at_least, "--at-least"), _pairs(uniform, "--uniformity")
     with FolderClaim(out):          # one design at a time writes here
         earlier = [name for name in OUTPUTS if (out / name).exists()]
         if earlier and not force:
@@ -76,7 +84,6 @@ def design(scene_name, out=None, parts=(), at_least=(), uniform=(), vary=(), lig
         scene = load_scene(scene_name)
         patches = make_patches(scene)
         named = dict(parse_part(text, patches) for text in parts)
-        targets, uniformities = _pairs(at_least, "--at-least"), _pairs(uniform, "--uniformity")
         for name in [*targets, *uniformities]:
             if name not in named:
                 raise DesignError(f"no part named {name!r}: name it with --part "
@@ -94,7 +101,7 @@ def design(scene_name, out=None, parts=(), at_least=(), uniform=(), vary=(), lig
                                   "emitting one (or lighten it with --lighten)")
         say(f"design {scene.name}: {patches.n} patches; form factors hemicube {resolution}",
             flush=True)
-        model = LightingModel(patches, form_factors(patches, "hemicube", resolution=resolution),
+        model = LightingModel(patches, form_factors(patches, method),
                               variables)
         areas = patches.areas
 

@@ -37,11 +37,13 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import Declared, FormFactorError, PairwiseMethod
+from ..bounds import Knob
+from .base import Declared, PairwiseMethod
 from .geometry import patch_geometry
 from .polygons import clip_to_front, polygon_to_polygon
 
 KERNEL_ORDERS = (2, 3, 4)   # Gauss product rules for far pairs (order 5 costs more than the contour)
+TOL = Knob(0, 1e-3, why="an absolute error per entry; 0: the contour integral everywhere")
 KERNEL_BOUND = 4.0          # relative error <= KERNEL_BOUND (2 ratio)^(-2 m): 2.4 measured
 
 
@@ -56,16 +58,14 @@ class Analytic(PairwiseMethod):
     cost_family: ClassVar[str] = "analytic"        # integrates every pair
     declared: ClassVar[Declared] = Declared(accurate_knobs={}, accurate_error=1e-12,
                                             row_sum_error=1e-12, back_error=1e-12)
+    knobs: ClassVar[dict[str, Knob]] = {"tol": TOL}
+    # measured: room, 2725 patches, on the benches' 2-core machine
+    work_rates: ClassVar[dict[str, float]] = {"pairs": 8.4e4}
 
     @property
     def exact_unoccluded(self) -> bool:
         """Exact for every pair (to ``tol``): it sees no occlusion."""
         return True
-
-    def __post_init__(self):
-        if not (isinstance(self.tol, (int, float)) and 0 <= self.tol <= 1e-3):
-            raise FormFactorError(f"analytic: tol is {self.tol!r}; give an absolute error per "
-                                  "entry between 0 (contour integral everywhere) and 1e-3")
 
     def _exchange(self, patches, i, j, back=False):
         values, seen = unoccluded_exchange(patches, i, j, self.tol, back=back)

@@ -19,10 +19,17 @@ from typing import ClassVar
 import numpy as np
 from scipy.sparse import csr_matrix
 
+from ..bounds import Knob, check_knobs
 from ..errors import FormFactorError
 from ..memory import check_room
 from ..records import FormFactors, Patches
 
+
+# work a method is refused beyond, at the rates it declares (``work_rates``, measured on the
+# 2-core machine the benches run on, scaled by the cores here): longer than this cannot be
+# meant, and would be killed or given up midway
+MAX_WORK_SECONDS = 2 * 86400
+SMALL_BATCH = 1 << 26      # bytes: a batch this small fits wherever PROSIM runs (not checked)
 
 _CACHE: dict[tuple[int, str], tuple] = {}
 _CACHE_LOCK = threading.RLock()   # builds may ask for other cached data
@@ -100,6 +107,13 @@ class FormFactorMethod:
     declared : Declared or None
         The accuracy it declares (see :class:`Declared`); None: none yet, which the
         contract tests refuse.
+    knobs : dict
+        knob -> :class:`~prosim.bounds.Knob`: what each knob may be, checked when the
+        method is made (every knob declares one).
+    work_rates : dict
+        unit -> how many of them (rays, pairs) a second it does on the benches' 2-core
+        machine (``prosim bench formfactors``): with :meth:`work`, what refuses a setting
+        that would take more than MAX_WORK_SECONDS before it starts.
 
     ``exact_unoccluded`` and :meth:`declared_error` belong to an instance (they depend on
     the knobs).
@@ -114,10 +128,15 @@ class FormFactorMethod:
     cost_family: ClassVar[str] = ""
     tuning_ranges: ClassVar[dict[str, tuple[int, int]]] = {}
     declared: ClassVar[Declared | None] = None
+    knobs: ClassVar[dict[str, Knob]] = {}
+    work_rates: ClassVar[dict[str, float]] = {}
     # ``_rows`` and ``_back_rows`` take ``columns=`` and sum patches into them as they go
     # (what elements need of whole patches: the summed rows, without the (rows, elements)
     # ones first); the others' rows are summed after (:meth:`rows`)
     sums_into_columns: ClassVar[bool] = False
+
+    def __post_init__(self):
+        check_knobs(self.name, self.parameters(), self.knobs, FormFactorError)
 
     def matrix(self, patches: Patches, progress: bool = False, back="auto") -> FormFactors:
         """All form factors F_ij, (n, n).
@@ -133,6 +152,7 @@ class FormFactorMethod:
                    "Solve without storing it (prosim.solve(patches, None, 'progressive', "
                    f"method={self.name!r}): rows on demand), or mesh coarser (a larger "
                    "max_edge / --patch-size).")
+        self.check_work(patches, patches.n * (2 if transmitting else 1))
         start = time.perf_counter()
         matrix, counts = self._matrix(patches, progress)
         behind = None
@@ -183,6 +203,7 @@ class FormFactorMethod:
         """
         self._check(patches)
         rows = self._indices(patches, rows)
+        self.check_work(patches, len(rows))
         if columns is not None:
             columns = np.asarray(columns)
             if columns.shape != (patches.n,) or columns.dtype.kind not in "iu" or \
@@ -212,6 +233,54 @@ class FormFactorMethod:
 
     def parameters(self) -> dict:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def work(self, patches: Patches, rows: int) -> dict:
+        """Before any is done: about how much work ``rows`` rows of ``patches`` take, as
+        unit -> count (the units of ``work_rates``), and "bytes": the memory of its largest
+        batch. Default: nothing known ({})."""
+        return {}
+
+    def check_work(self, patches: Patches, rows: int) -> None:
+        """A FormFactorError when ``rows`` rows would take more than MAX_WORK_SECONDS at the
+        declared rates, naming the figures and the nearest setting that fits; a
+        MemoryShortError when one batch cannot fit in memory."""
+        work = self.work(patches, rows)
+        if work.get("bytes", 0) > SMALL_BATCH:      # rows on demand ask this for every shot
+            check_room(work["bytes"], f"one batch of {self.name}'s work {self.parameters()}",
+                       "Lower the knobs that multiply it (resolution, sample points, rays).")
+        seconds = self._seconds(work)
+        if seconds <= MAX_WORK_SECONDS:
+            return
+        figures = ", ".join(f"{work[unit]:.3g} {unit}" for unit in self.work_rates if unit in work)
+        raise FormFactorError(
+            f"{self.name} {self.parameters()}: {rows} rows of {patches.n} patches take about "
+            f"{figures}, {seconds / 86400:.3g} days at the rates measured on the benches' "
+            f"machine ({_rates(self.work_rates)}); PROSIM refuses work over "
+            f"{MAX_WORK_SECONDS / 86400:g} days. {self._nearest(patches, rows)}")
+
+    def _seconds(self, work: dict) -> float:
+        cores = worker_count() / 2     # the rates are of the 2-core machine
+        return sum(work[unit] / (rate * max(cores, 1.0)) for unit, rate in self.work_rates.items()
+                   if unit in work)
+
+    def _nearest(self, patches, rows) -> str:
+        """The setting nearest to this one that fits: each integer knob halved until it
+        does, the one that keeps the most of its value; or a coarser mesh."""
+        best = None
+        for name, knob in self.knobs.items():
+            if not (knob.integer or knob.even):
+                continue
+            value = getattr(self, name)
+            while value > knob.lo:
+                value = max(int(knob.lo), value // 2 - (value // 2) % 2 if knob.even else value // 2)
+                changed = dataclasses.replace(self, **{name: value})
+                if changed._seconds(changed.work(patches, rows)) <= MAX_WORK_SECONDS:
+                    kept = value / getattr(self, name)
+                    if best is None or kept > best[0]:
+                        best = (kept, f"{name}={value} fits.")
+                    break
+        return best[1] if best else ("No setting of its knobs fits: mesh coarser (a larger "
+                                     "max_edge / --patch-size).")
 
     @property
     def exact_unoccluded(self) -> bool:
@@ -334,6 +403,10 @@ class PairwiseMethod(FormFactorMethod):
     def _exchange(self, patches, i, j, back=False):
         raise NotImplementedError
 
+    def work(self, patches, rows):
+        """About rows (n - 1) / 2 pairs (the matrix's upper triangle for rows = n)."""
+        return {"pairs": rows * (patches.n - 1) / 2}
+
     def _matrix(self, patches, progress):
         from concurrent.futures import ThreadPoolExecutor, as_completed
 
@@ -386,6 +459,10 @@ class PairwiseMethod(FormFactorMethod):
             out[k, j] = values / patches.areas[i]
             _add(totals, counts)
         return out, totals
+
+
+def _rates(rates: dict) -> str:
+    return ", ".join(f"{rate:.2g} {unit}/s" for unit, rate in rates.items())
 
 
 def _add(totals: dict, counts: dict) -> None:

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import mpmath as mp
 
+from ..errors import FormFactorError
+
 DIGITS = 40
 
 
@@ -94,7 +96,7 @@ def rectilinear_polygons(poly_i, poly_j) -> float:
                 if abs(cos) < mp.mpf("1e-20"):
                     continue
                 if abs(abs(cos) - 1) > mp.mpf("1e-12"):
-                    raise ValueError("rectilinear_polygons: edges must be parallel or perpendicular")
+                    raise FormFactorError("rectilinear_polygons: edges must be parallel or perpendicular")
                 sigma = 1 if cos > 0 else -1
                 u = [x / L1 for x in e]
                 w = [P[a][k] - Q[b][k] for k in range(3)]

@@ -33,13 +33,28 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..bounds import FLAG, SEED, Knob
 from ..quick import quick
-from .base import Declared, FormFactorError, FormFactorMethod
+from .base import Declared, FormFactorMethod
 from .polygons import point_to_polygon
 from .sampling import sample_points, tangent_frames
 from .visibility import Visibility
 
 RAYS_PER_BATCH = 1 << 20
+RESOLUTION = Knob(2, 2048, even=True, why="cells along the top face; at 2048 a cell's delta "
+                  "form factor is 4e-7, finer than any mesh, and one hemicube is 12.6 million cells")
+SAMPLE_ORDER = Knob(0, 16, integer=True, why="0: the centre; k: k x k Gauss points a patch")
+BYTES_PER_RAY = 96         # origins, directions, hits and masks of one batch
+
+
+def hemicube_work(patches, rows: int, resolution: int, sample_order: int) -> dict:
+    """Rays of ``rows`` rows (3 resolution^2 cells a point), and the bytes of one batch."""
+    points = max(1, sample_order) ** 2
+    per_row = points * 3 * resolution ** 2
+    block = min(rows, 64)                      # the rows of one block share its (b, p, n) sums
+    return {"rays": float(rows) * per_row,
+            "bytes": min(rows * per_row, max(RAYS_PER_BATCH, per_row)) * BYTES_PER_RAY
+            + 8 * block * points * patches.n}
 
 
 @lru_cache(maxsize=8)
@@ -96,19 +111,17 @@ class Hemicube(FormFactorMethod):
     declared: ClassVar[Declared] = Declared(
         accurate_knobs={"resolution": 128, "sample_order": 3}, accurate_error=2e-3,
         row_sum_error=1e-12, back_error=0.05, sampled_knobs={"sample_order": 4})
+    knobs: ClassVar[dict[str, Knob]] = {"resolution": RESOLUTION, "sample_order": SAMPLE_ORDER,
+                                        "rotate": FLAG, "seed": SEED}
+    # measured: room, 2725 patches, resolution 64, on the benches' 2-core machine
+    work_rates: ClassVar[dict[str, float]] = {"rays": 1.6e6}
 
     def declared_error(self) -> float:
         """About a hemicube cell's delta form factor."""
         return 1.5 / self.resolution ** 2
 
-    def __post_init__(self):
-        if not (isinstance(self.resolution, (int, np.integer)) and self.resolution >= 2
-                and self.resolution % 2 == 0):
-            raise FormFactorError(f"hemicube: resolution is {self.resolution!r}; give an even "
-                                  "integer >= 2 (cells along the top face)")
-        if not (isinstance(self.sample_order, (int, np.integer)) and 0 <= self.sample_order <= 16):
-            raise FormFactorError(f"hemicube: sample_order is {self.sample_order!r}; give 0 "
-                                  "(the centre) to 16")
+    def work(self, patches, rows):
+        return hemicube_work(patches, rows, self.resolution, self.sample_order)
 
     def _rows(self, patches, rows, columns=None):
         return hemicube_rows(patches, rows, self.resolution, self.sample_order, self.rotate,

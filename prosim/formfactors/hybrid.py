@@ -33,9 +33,10 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..bounds import FLAG, SEED, Knob
 from ..quick import quick
-from .base import Declared, FormFactorError, FormFactorMethod
-from .hemicube import hemicube_rows
+from .base import Declared, FormFactorMethod
+from .hemicube import RESOLUTION, SAMPLE_ORDER, hemicube_rows, hemicube_work
 from .polygons import point_to_polygon
 from .sampling import sample_points
 from .visibility import Visibility
@@ -62,21 +63,18 @@ class Hybrid(FormFactorMethod):
         accurate_knobs={"resolution": 128, "sample_order": 3}, accurate_error=2e-3,
         row_sum_error=2e-2,     # the close pairs' point quadrature is not the cells'
         back_error=0.05, sampled_knobs={"sample_order": 4})
+    knobs: ClassVar[dict[str, Knob]] = {
+        "resolution": RESOLUTION, "sample_order": SAMPLE_ORDER, "rotate": FLAG, "seed": SEED,
+        "switch_ratio": Knob(0, 1000, why="a distance in patch sizes; 0: plain hemicube")}
+    work_rates: ClassVar[dict[str, float]] = {"rays": 1.6e6}      # the hemicube's
 
     def declared_error(self) -> float:
         """About a hemicube cell's delta form factor (distant pairs are the hemicube's)."""
         return 1.5 / self.resolution ** 2
 
-    def __post_init__(self):
-        if not (isinstance(self.resolution, (int, np.integer)) and self.resolution >= 2
-                and self.resolution % 2 == 0):
-            raise FormFactorError(f"hybrid: resolution is {self.resolution!r}; give an even "
-                                  "integer >= 2")
-        if not (isinstance(self.sample_order, (int, np.integer)) and 0 <= self.sample_order <= 16):
-            raise FormFactorError(f"hybrid: sample_order is {self.sample_order!r}; give 0 to 16")
-        if not self.switch_ratio >= 0:
-            raise FormFactorError(f"hybrid: switch_ratio is {self.switch_ratio!r}; give a "
-                                  "distance in patch sizes >= 0 (0: plain hemicube)")
+    def work(self, patches, rows):
+        """The hemicube's (the close pairs' point integrals add less)."""
+        return hemicube_work(patches, rows, self.resolution, self.sample_order)
 
     def _rows(self, patches, rows):
         return self._hybrid_rows(patches, rows, facing=1.0)

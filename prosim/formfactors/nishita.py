@@ -58,9 +58,10 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..bounds import Knob
 from ..quick import quick
-from .analytic import facing, unoccluded_exchange
-from .base import Declared, FormFactorError, PairwiseMethod
+from .analytic import TOL, facing, unoccluded_exchange
+from .base import Declared, PairwiseMethod
 from .geometry import patch_geometry
 from .occluders import Occluders, may_block
 from .raycast import RayCast
@@ -93,20 +94,19 @@ class Nishita(PairwiseMethod):
         accurate_knobs={},                         # nothing blocks: the analytic factors
         accurate_error=1e-12, row_sum_error=1e-12,
         back_error=0.05)        # backs a solid may block fall back to raycast
+    knobs: ClassVar[dict[str, Knob]] = {
+        "order": Knob(1, 16, integer=True, why="Gauss points along a side of each patch"),
+        "side": Knob(choices=SIDES), "tol": TOL,
+        "fallback_samples": Knob(1, 4096, integer=True, why="raycast's samples for the pairs "
+                                 "it cannot clip; above 4096 the sampling error is far below the "
+                                 "mesh's")}
+    # measured: room, 2725 patches, order 3, on the benches' 2-core machine
+    work_rates: ClassVar[dict[str, float]] = {"pairs": 1.3e4}
 
     @property
     def exact_unoccluded(self) -> bool:
         """Pairs nothing blocks keep the analytic factors."""
         return True
-
-    def __post_init__(self):
-        if not (isinstance(self.order, (int, np.integer)) and 1 <= self.order <= 16):
-            raise FormFactorError(f"nishita: order is {self.order!r}; give an integer 1 to 16")
-        if self.side not in SIDES:
-            raise FormFactorError(f"nishita: side {self.side!r} is not one of {', '.join(SIDES)}")
-        if not (isinstance(self.fallback_samples, (int, np.integer)) and self.fallback_samples >= 1):
-            raise FormFactorError(f"nishita: fallback_samples is {self.fallback_samples!r}; "
-                                  "give an integer >= 1")
 
     def _exchange(self, patches, i, j, back=False):
         own = self.side == "row" and not back

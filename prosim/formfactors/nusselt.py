@@ -31,8 +31,9 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..bounds import SEED, Knob
 from ..quick import quick
-from .base import Declared, FormFactorError, FormFactorMethod
+from .base import Declared, FormFactorMethod
 from .sampling import hashed_uniform, sample_points, tangent_frames
 from .visibility import Visibility
 
@@ -71,16 +72,24 @@ class Nusselt(FormFactorMethod):
     declared: ClassVar[Declared] = Declared(
         accurate_knobs={"points": 64, "rays": 1024}, accurate_error=2e-2,
         row_sum_error=1e-12, back_error=0.05, sampled_knobs={"points": 16})
+    knobs: ClassVar[dict[str, Knob]] = {
+        "points": Knob(1, 1024, integer=True, why="a 32 x 32 Gauss rule on each patch"),
+        "rays": Knob(1, 1 << 20, integer=True, why="rays a point; one batch of rays is "
+                     "2^20 of them"),
+        "seed": SEED}
+    # measured: room, 2725 patches, 4 points, 1024 rays, on the benches' 2-core machine
+    work_rates: ClassVar[dict[str, float]] = {"rays": 6.8e5}
 
     def declared_error(self) -> float:
         """The stratified rays' rays^-3/4, twice (for the reciprocal pair)."""
         return 2 * self.rays ** -0.75
 
-    def __post_init__(self):
-        for knob in ("points", "rays"):
-            value = getattr(self, knob)
-            if not (isinstance(value, (int, np.integer)) and value >= 1):
-                raise FormFactorError(f"nusselt: {knob} is {value!r}; give an integer >= 1")
+    def work(self, patches, rows):
+        """Rays, and the bytes of one batch (about 160 a ray)."""
+        per_row = int(np.ceil(np.sqrt(self.points))) ** 2 * int(np.ceil(np.sqrt(self.rays))) ** 2
+        return {"rays": float(rows) * per_row,
+                "bytes": min(rows * per_row, max(RAYS_PER_BATCH, per_row)) * 160
+                + 8 * min(rows, 64) * patches.n}
 
     def _rows(self, patches, rows):
         return nusselt_rows(patches, rows, self.points, self.rays, self.seed, facing=1.0)

@@ -33,7 +33,8 @@ import numpy as np
 
 from ..quick import quick
 from .analytic import unoccluded_exchange
-from .base import Declared, FormFactorError, PairwiseMethod
+from ..bounds import SEED, Knob
+from .base import Declared, PairwiseMethod
 from .polygons import point_to_point
 from .sampling import hashed_uniform, stratified_points
 from .visibility import Visibility
@@ -57,18 +58,24 @@ class RayCast(PairwiseMethod):
     declared: ClassVar[Declared] = Declared(
         accurate_knobs={"samples": 16},            # nothing blocks inside an empty cube
         accurate_error=1e-12, row_sum_error=1e-12, back_error=0.05)
+    knobs: ClassVar[dict[str, Knob]] = {
+        "samples": Knob(1, 1 << 16, integer=True, why="points a patch for each pair (what a "
+                        "batch of pairs needs in memory is checked apart)"),
+        "estimator": Knob(choices=ESTIMATORS), "seed": SEED}
+    # measured: room, 2725 patches, 16 samples, on the benches' 2-core machine
+    work_rates: ClassVar[dict[str, float]] = {"rays": 2.1e5}
 
     @property
     def exact_unoccluded(self) -> bool:
         """Exact where nothing blocks with the ``"visibility"`` estimator only."""
         return self.estimator == "visibility"
 
-    def __post_init__(self):
-        if not (isinstance(self.samples, (int, np.integer)) and self.samples >= 1):
-            raise FormFactorError(f"raycast: samples is {self.samples!r}; give an integer >= 1")
-        if self.estimator not in ESTIMATORS:
-            raise FormFactorError(f"raycast: estimator {self.estimator!r} is not one of "
-                                  f"{', '.join(ESTIMATORS)}")
+    def work(self, patches, rows):
+        """A shadow ray a sample for every pair (fewer: pairs that cannot see each other
+        cast none), and the bytes of one batch (about 400 a sample)."""
+        pairs = super().work(patches, rows)["pairs"]
+        m = int(np.ceil(np.sqrt(self.samples))) ** 2
+        return {"pairs": pairs, "rays": pairs * m, "bytes": min(self.pairs_per_batch, pairs) * m * 400}
 
     def _exchange(self, patches, i, j, back=False):
         """A_i F_ij for pairs i < j (each pair's samples depend only on the pair); with

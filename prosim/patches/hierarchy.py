@@ -302,8 +302,8 @@ class Hierarchy:
         leaves = self.leaves
         values = np.asarray(element_values, dtype=float)
         if len(values) != len(leaves):
-            raise ValueError(f"node_values needs one row per element ({len(leaves)}), got "
-                             f"{len(values)}")
+            raise MeshError(f"node_values needs one row per element ({len(leaves)}), got "
+                            f"{len(values)}")
         areas = self.areas()
         out = np.zeros((len(self.corners),) + values.shape[1:])
         out[leaves] = values

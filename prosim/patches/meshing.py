@@ -9,10 +9,15 @@
    triangles that make a well-shaped convex quad are merged.
 3. Triangle may split boundary segments to meet the angle bound; the new points are added to
    the chain, and the region on the other side is meshed again, until nothing changes.
+
+Between 1 and 2, the patches every region will get are estimated from the chains' pieces
+(:mod:`prosim.patches.budget`), and a mesh of more than ``MAX_PATCHES`` is refused with the
+feature to blame and what would fit.
 """
 from __future__ import annotations
 
 import dataclasses
+from numbers import Real
 
 import numpy as np
 
@@ -21,6 +26,7 @@ from ..geometry import merge_close_points
 from ..polygons import point_inside, signed_area
 from ..quick import quick
 from ..records import Patches, Scene
+from .budget import MAX_PATCHES, MeshPlan, quad_sides
 from .regions import Chain, Region, find_regions, imprint
 
 MAX_ROUNDS = 8
@@ -56,13 +62,29 @@ def make_patches(scene: Scene, max_edge: float | None = None, min_angle: float =
         Closed and conforming: every patch edge is shared by exactly two patches. The sides
         of thin sheets (``scene.triangle_sheet``) come last: all front sides, then all back
         sides in the same order, paired by ``twin``.
+
+    Raises
+    ------
+    MeshError
+        For a ``max_edge`` or ``min_angle`` that is not a number in range, a scene whose
+        vertices are not finite, and, before any region is meshed, a mesh that would have more
+        than MAX_PATCHES patches (thin features, too small a ``max_edge``): the message names
+        the face, its solid and material, and the thickness or ``max_edge`` that would fit.
     """
+    bad = int((~np.isfinite(scene.vertices)).any(axis=1).sum())
+    if bad:
+        raise MeshError(f"scene {scene.name!r} has {bad} vertices that are not finite (nan or "
+                        "inf); build it with load_scene or Environment.build, which refuse such "
+                        "geometry")
     if max_edge is None:
         max_edge = default_max_edge(scene)
+    max_edge = _number(max_edge, "max_edge", "a positive patch size in scene units, e.g. 0.25")
+    min_angle = _number(min_angle, "min_angle", "an angle in degrees in (0, 33], e.g. 20")
     if not (np.isfinite(max_edge) and max_edge > 0):
         raise MeshError(f"max_edge is {max_edge}; give a positive patch size in scene units")
     if not 0 < min_angle <= 33:
-        raise MeshError(f"min_angle is {min_angle}; Triangle guarantees at most 33 degrees")
+        raise MeshError(f"min_angle is {min_angle}; give an angle in (0, 33] degrees (Triangle "
+                        "guarantees at most 33)")
     size = float(np.ptp(scene.vertices, axis=0).max())
     if max_edge < size * 1e-4:
         raise MeshError(f"max_edge {max_edge} is {size / max_edge:.0f} times smaller than the "
@@ -71,19 +93,23 @@ def make_patches(scene: Scene, max_edge: float | None = None, min_angle: float =
     air = _mesh_surface(_part(scene, ~scene.triangle_sheet), max_edge, min_angle, quads,
                         imprints=None if sheets is None else _open_edges(sheets))
     air.check_closed()
-    patches = air if sheets is None else _with_sheets(air, _mesh_surface(sheets, max_edge,
-                                                                         min_angle, quads))
+    patches = air if sheets is None else _with_sheets(air, _mesh_surface(
+        sheets, max_edge, min_angle, quads, budget=MAX_PATCHES - air.n, sides=2))
     return dataclasses.replace(patches, camera=scene.camera)
 
 
-def _mesh_surface(scene: Scene, max_edge, min_angle, quads, imprints=None) -> Patches:
+def _mesh_surface(scene: Scene, max_edge, min_angle, quads, imprints=None, budget=None,
+                  sides=1) -> Patches:
     """Mesh one surface (the air's closed boundary, or the sheets) region by region;
-    ``imprints`` (s, 2, 3): segments the patch edges must follow where they lie inside a region."""
+    ``imprints`` (s, 2, 3): segments the patch edges must follow where they lie inside a region.
+    Refuses to make more than ``budget`` (default MAX_PATCHES) patches, counting each
+    ``sides`` times (2 for sheets)."""
     regions, chains, _ = find_regions(scene)
     V = scene.vertices
     if imprints is not None:
         imprint(regions, V, imprints, float(np.ptp(V, axis=0).max()))
-    _initial_subdivision(regions, chains, V, max_edge)
+    _initial_subdivision(scene, regions, chains, V, max_edge, quads,
+                         MAX_PATCHES if budget is None else budget, sides)
 
     meshes: dict[int, tuple] = {}
     dirty = set(range(len(regions)))
@@ -101,6 +127,13 @@ def _mesh_surface(scene: Scene, max_edge, min_angle, quads, imprints=None) -> Pa
         dirty = {r for key in changed for r in chains[key].regions if r >= 0}
 
     return _assemble(scene, regions, chains, meshes)
+
+
+def _number(value, name: str, hint: str) -> float:
+    """``value`` as a float, or MeshError if it is not a real number (a string, a bool, None)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, Real):
+        raise MeshError(f"{name} is {value!r} (a {type(value).__name__}); give {hint}")
+    return float(value)
 
 
 def _open_edges(scene: Scene) -> np.ndarray:
@@ -146,21 +179,17 @@ def _with_sheets(air: Patches, front: Patches) -> Patches:
 
 # ---- chain subdivision ---------------------------------------------------------------------
 
-def _initial_subdivision(regions, chains, V, max_edge):
-    """Uniform points on every chain; chains along thin strips get shorter pieces."""
-    target = {key: max_edge for key in chains}
-    for region in regions:
-        sides = _quad_sides(region, chains, V)
-        if sides is None:
-            continue
-        lengths = [sum(chains[k].length for k, _ in side) for side in sides]
-        for i, side in enumerate(sides):
-            across = min(lengths[(i + 1) % 4], lengths[(i + 3) % 4])
-            for key, _ in side:
-                target[key] = min(target[key], 3.0 * across)
-    for key, chain in chains.items():
-        pieces = max(1, int(np.ceil(chain.length / target[key] - 1e-9)))
-        chain.params = np.arange(1, pieces) / pieces
+def _initial_subdivision(scene, regions, chains, V, max_edge, quads, budget, sides=1):
+    """Uniform points on every chain; chains along thin strips get shorter pieces.
+
+    Raises MeshError, before anything is meshed, if the regions would get more than
+    ``budget`` patches (each counted ``sides`` times) or a chain more than MAX_CHAIN_PIECES
+    pieces."""
+    plan = MeshPlan(scene, regions, chains, V, quads, sides)
+    pieces = plan.pieces(max_edge)
+    plan.check(pieces, max_edge, budget)
+    for key, n in zip(plan.keys, pieces.astype(np.int64)):
+        chains[key].params = np.arange(1, n) / n
 
 
 def _add_params(chain: Chain, params) -> bool:
@@ -198,35 +227,6 @@ def _position(key, chains, V):
     return V[chain.a] + key[2] * (V[chain.b] - V[chain.a])
 
 
-def _quad_sides(region: Region, chains, V):
-    """For a convex quadrilateral region without holes, its 4 sides as lists of
-    (chain key, walked-from corner); else None."""
-    if len(region.loops) != 1:
-        return None
-    loop = region.loops[0]
-    uv = region.to_2d(V[loop])
-    m = len(loop)
-    turn = []
-    for i in range(m):
-        d1 = uv[i] - uv[i - 1]
-        d2 = uv[(i + 1) % m] - uv[i]
-        c = d1[0] * d2[1] - d1[1] * d2[0]
-        turn.append(c / (np.linalg.norm(d1) * np.linalg.norm(d2)))
-    geometric = [i for i in range(m) if abs(turn[i]) > 1e-9]
-    if len(geometric) != 4 or any(turn[i] < 0 for i in geometric):
-        return None
-    sides = []
-    for j in range(4):
-        start, end = geometric[j], geometric[(j + 1) % 4]
-        side, i = [], start
-        while i != end:
-            a, b = loop[i], loop[(i + 1) % m]
-            side.append(((min(a, b), max(a, b)), a))
-            i = (i + 1) % m
-        sides.append(side)
-    return sides
-
-
 # ---- meshing one region --------------------------------------------------------------------
 
 def _mesh_region(region, chains, V, max_edge, min_angle, quads, allow_boundary_points):
@@ -259,14 +259,15 @@ def _side_params(side, chains, V):
 
 
 def _structured(region, chains, V):
-    sides = _quad_sides(region, chains, V)
+    sides = quad_sides(region, chains, V)
     if sides is None:
         return None
     data = [_side_params(side, chains, V) for side in sides]
     s0, s2 = data[0][1], 1 - data[2][1][::-1]
     s1, s3 = data[1][1], 1 - data[3][1][::-1]
     if len(s0) != len(s2) or len(s1) != len(s3) or \
-            (len(s0) and np.abs(s0 - s2).max() > 1e-6) or (len(s1) and np.abs(s1 - s3).max() > 1e-6):
+            (len(s0) and np.abs(s0 - s2).max() > 1e-6) or \
+            (len(s1) and np.abs(s1 - s3).max() > 1e-6):
         return None
     su = np.concatenate([[0.0], s0, [1.0]])
     sv = np.concatenate([[0.0], s1, [1.0]])
@@ -323,14 +324,15 @@ def _triangulate(region, chains, V, max_edge, min_angle, quads, allow_boundary_p
     uv = region.to_2d(points)
     # imprinted segments, cut to max_edge; Triangle keeps them as edges (marker 1: interior)
     if region.imprints:
-        cut = [a + (b - a) * np.linspace(0, 1, max(1, int(np.ceil(np.linalg.norm(b - a) /
-                                                                   max_edge))) + 1)[:, None]
-               for a, b in region.imprints]
-        extra, inverse = merge_close_points(np.column_stack([np.concatenate(cut),
-                                                              np.zeros(sum(map(len, cut)))]))
+        cut = [a + (b - a) * np.linspace(
+            0, 1, max(1, int(np.ceil(np.linalg.norm(b - a) / max_edge))) + 1)[:, None]
+            for a, b in region.imprints]
+        extra, inverse = merge_close_points(
+            np.column_stack([np.concatenate(cut), np.zeros(sum(map(len, cut)))]))
         ends = np.cumsum([0] + [len(c) for c in cut])
         for start, stop in zip(ends[:-1], ends[1:]):
-            segments.extend(zip(len(uv) + inverse[start:stop - 1], len(uv) + inverse[start + 1:stop]))
+            segments.extend(zip(len(uv) + inverse[start:stop - 1],
+                                len(uv) + inverse[start + 1:stop]))
             markers.extend([1] * (stop - start - 1))
         keys.extend(("i", region.index, k) for k in range(len(extra)))
         uv = np.concatenate([uv, extra[:, :2]])
@@ -345,7 +347,10 @@ def _triangulate(region, chains, V, max_edge, min_angle, quads, allow_boundary_p
     # so such regions get the area constraint alone.
     sharp = _min_corner_angle(region, V) < min_angle
     quality = "" if sharp else f"q{min_angle:.6g}"
-    opts = f"p{quality}a{area:.17g}Q" + ("" if allow_boundary_points and not sharp else "Y")
+    # positional: Triangle reads the area's digits and stops at an exponent ("6e-05" would be
+    # taken as 6, and no area bound at all below 1e-4)
+    opts = f"p{quality}a{np.format_float_positional(area, trim='-')}Q" + \
+        ("" if allow_boundary_points and not sharp else "Y")
     data = {"vertices": uv, "segments": np.array(segments),
             "segment_markers": np.array(markers)[:, None]}
     if holes:
@@ -385,7 +390,8 @@ def _min_corner_angle(region: Region, V) -> float:
         ring = region.to_2d(V[loop])
         prev = np.roll(ring, 1, axis=0) - ring
         nxt = np.roll(ring, -1, axis=0) - ring
-        cos = np.einsum("ij,ij->i", prev, nxt) / (np.linalg.norm(prev, axis=1) * np.linalg.norm(nxt, axis=1))
+        cos = np.einsum("ij,ij->i", prev, nxt) / (np.linalg.norm(prev, axis=1) *
+                                                  np.linalg.norm(nxt, axis=1))
         angle = np.degrees(np.arccos(np.clip(cos, -1, 1)))
         smallest = min(smallest, float(angle.min()))
     return smallest
@@ -393,7 +399,8 @@ def _min_corner_angle(region: Region, V) -> float:
 
 def _signed_area_many(tris):
     a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
-    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) -
+                  (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
 
 
 def _quad_aspect(quads_uv):
@@ -490,7 +497,8 @@ def _source_faces(scene: Scene, region: Region, uv, cells) -> np.ndarray:
     if np.all(faces == faces[0]):
         return np.full(len(cells), faces[0])
     centre = np.array([uv[c[c >= 0]].mean(axis=0) for c in cells])
-    tri = region.to_2d(scene.vertices[scene.triangles[region.triangles]].reshape(-1, 3)).reshape(-1, 3, 2)
+    corners = scene.vertices[scene.triangles[region.triangles]].reshape(-1, 3)
+    tri = region.to_2d(corners).reshape(-1, 3, 2)
     a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
     # barycentric coordinates of every centre in every triangle: (cells, triangles)
     v0, v1 = b - a, c - a

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import MeshError
 from ..geometry import corner_edges
 from ..records import Patches
 
@@ -37,8 +38,8 @@ def vertex_radiosity(patches: Patches, values: np.ndarray):
     """
     values = np.asarray(values, dtype=float)
     if values.ndim != 2 or len(values) != patches.n:
-        raise ValueError(f"vertex_radiosity needs one row per patch: got shape {values.shape} "
-                         f"for {patches.n} patches")
+        raise MeshError(f"vertex_radiosity needs one row per patch: got shape {values.shape} "
+                        f"for {patches.n} patches")
     corners = patches.corners
     used = corners >= 0
     region = np.broadcast_to(smoothing_groups(patches)[:, None], corners.shape)

@@ -12,18 +12,32 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import RenderError
 from ..files import replacing
 from ..records import Camera, Solution
 from .views import render_frames
 
 FORMATS = (".gif", ".mp4")
+MAX_FRAMES = 10_000      # ten minutes at 16 frames a second; each frame is a whole render
+MAX_FPS = 120
+
+
+def _check_frames(frames, least: int) -> None:
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or \
+            not least <= frames <= MAX_FRAMES:
+        raise RenderError(f"frames is {frames!r}; give a whole number from {least} to "
+                          f"{MAX_FRAMES}")
 
 
 def orbit_cameras(camera: Camera, frames: int = 36, degrees: float = 360.0) -> list[Camera]:
     """``frames`` cameras whose eyes turn ``degrees`` about the vertical line through
     ``camera.target`` (the up axis), at the camera's own height and distance."""
-    if not (isinstance(frames, (int, np.integer)) and frames >= 1):
-        raise ValueError(f"frames is {frames!r}; give a positive integer")
+    _check_frames(frames, 1)
+    if not isinstance(camera, Camera):
+        raise RenderError(f"orbit's camera is {camera!r}, not a prosim Camera")
+    if isinstance(degrees, bool) or not isinstance(degrees, (int, float, np.number)) or \
+            not np.isfinite(degrees):
+        raise RenderError(f"degrees is {degrees!r}; give the angle to turn through, e.g. 360")
     eye, target = np.asarray(camera.eye), np.asarray(camera.target)
     up = np.asarray(camera.up) / np.linalg.norm(camera.up)
     offset = eye - target
@@ -43,9 +57,8 @@ def path_cameras(waypoints, frames: int = 48) -> list[Camera]:
     fly-through); ``up`` is the first waypoint's."""
     waypoints = list(waypoints)
     if len(waypoints) < 2:
-        raise ValueError("a camera path needs at least two waypoint cameras")
-    if not (isinstance(frames, (int, np.integer)) and frames >= 2):
-        raise ValueError(f"frames is {frames!r}; give an integer of at least 2")
+        raise RenderError("a camera path needs at least two waypoint cameras")
+    _check_frames(frames, 2)
     eyes = np.array([c.eye for c in waypoints])
     targets = np.array([c.target for c in waypoints])
     fovs = np.array([c.fov for c in waypoints])
@@ -75,7 +88,7 @@ def orbit(solution: Solution, filename, frames: int = 36, degrees: float = 360.0
     :func:`prosim.render.render_frames` (shading, size, exposure ...). Returns the path."""
     start = camera or solution.patches.camera
     if start is None:
-        raise ValueError("give a camera to turn (these patches carry none)")
+        raise RenderError("give a camera to turn (these patches carry none)")
     images = render_frames(solution, orbit_cameras(start, frames, degrees), **options)
     return write(images, filename, fps)
 
@@ -86,10 +99,9 @@ def convergence(solution: Solution, filename, frames: int = 60, fps: float = 8,
     ``frames`` of them, evenly spaced from the first to the last, at the exposure of the
     converged radiosity. Returns the path."""
     if not solution.states:
-        raise ValueError("this solution kept no states; solve with keep_states=True (and for "
-                         "progressive refinement shots_per_step=... to set the frames)")
-    if not (isinstance(frames, (int, np.integer)) and frames >= 2):
-        raise ValueError(f"frames is {frames!r}; give an integer of at least 2")
+        raise RenderError("this solution kept no states; solve with keep_states=True (and for "
+                          "progressive refinement shots_per_step=... to set the frames)")
+    _check_frames(frames, 2)
     pick = np.unique(np.linspace(0, len(solution.states) - 1, frames).round().astype(int))
     images = render_frames(solution, [camera], radiosities=[solution.states[k] for k in pick],
                            **options)
@@ -102,9 +114,10 @@ def write(images, filename, fps: float = 12) -> Path:
 
     path = Path(filename)
     if path.suffix.lower() not in FORMATS:
-        raise ValueError(f"{path}: animations are written as {' or '.join(FORMATS)}")
-    if not fps > 0:
-        raise ValueError(f"fps is {fps}; give a positive frame rate")
+        raise RenderError(f"{path}: animations are written as {' or '.join(FORMATS)}")
+    if isinstance(fps, bool) or not isinstance(fps, (int, float, np.number)) or \
+            not 0 < fps <= MAX_FPS:
+        raise RenderError(f"fps is {fps!r}; give a frame rate above 0 and at most {MAX_FPS}")
     if path.suffix.lower() == ".gif":
         with replacing(path) as part:
             imageio.mimsave(part, images, duration=1000 / fps, loop=0)

@@ -12,6 +12,7 @@ from typing import Mapping
 
 import numpy as np
 
+from ..errors import RenderError
 from ..records import Camera, Solution
 from ..files import replacing
 from ..photometry import auto_exposure, luminance_errors, weighted_percentile
@@ -36,7 +37,7 @@ def convergence_plot(solutions, filename, key: str = "residual") -> None:
     """Residual (``key="residual"``) or unshot power relative to the first (``"unshot"``)
     against seconds, log scale; ``solutions`` is a Solution or a mapping name -> Solution."""
     if key not in ("residual", "unshot"):
-        raise ValueError(f"key is {key!r}; 'residual' or 'unshot'")
+        raise RenderError(f"key is {key!r}; 'residual' or 'unshot'")
     plt = pyplot()
     figure, axes = plt.subplots(figsize=(6, 3.6), dpi=100)
     for name, solution in _named(solutions).items():
@@ -67,7 +68,7 @@ def error_plot(solutions, reference: Solution, filename) -> dict:
     figure, axes = plt.subplots(figsize=(6, 3.6), dpi=100)
     for name, solution in _named(solutions).items():
         if not solution.states:
-            raise ValueError(f"{name!r} kept no states; solve with keep_states=True")
+            raise RenderError(f"{name!r} kept no states; solve with keep_states=True")
         errors = np.array([np.sqrt(weights @ luminance_errors(state, reference) ** 2)
                            for state in solution.states])
         seconds = np.asarray(solution.history["seconds"])[:len(errors)]
@@ -102,8 +103,8 @@ def comparison(solutions: Mapping[str, Solution], reference: Solution, filename,
     patches = reference.patches
     for name, solution in solutions.items():
         if solution.radiosity.shape != reference.radiosity.shape:
-            raise ValueError(f"{name!r} has {len(solution.radiosity)} patches, the reference "
-                             f"{len(reference.radiosity)}: compare solutions of the same patches")
+            raise RenderError(f"{name!r} has {len(solution.radiosity)} patches, the reference "
+                              f"{len(reference.radiosity)}: compare solutions of the same patches")
     exposure = auto_exposure(patches, reference.radiosity)
     errors = {name: luminance_errors(s.radiosity, reference) for name, s in solutions.items()}
     # the colour scale ends at the worst 98th percentile by area (a few patches at a lamp

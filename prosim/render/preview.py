@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import RenderError
 from ..files import replacing
 from ..records import Camera, Patches
-from .views import pyvista
+from .views import check_picture, pyvista
 
 
 def material_colours(patches: Patches) -> np.ndarray:
@@ -28,6 +29,9 @@ def preview(patches: Patches, camera: Camera, filename, size=(800, 600), edges: 
     size : (2,) int, pixels
     edges : bool, draw the patch edges
     """
+    check_picture(size)
+    if not isinstance(camera, Camera):
+        raise RenderError(f"preview's camera is {camera!r}, not a prosim Camera")
     pv = pyvista()
     mesh = patches.to_pyvista()
     mesh.cell_data["colour"] = (material_colours(patches) * 255).astype(np.uint8)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import RenderError
+
 
 def srgb(linear: np.ndarray) -> np.ndarray:
     """The sRGB encoding of linear values in [0, 1] (same shape)."""
@@ -19,5 +21,5 @@ def srgb(linear: np.ndarray) -> np.ndarray:
 def tone_map(radiosity: np.ndarray, exposure: float) -> np.ndarray:
     """(..., 3) radiosity -> (..., 3) uint8 display colour."""
     if not (np.isfinite(exposure) and exposure > 0):
-        raise ValueError(f"exposure is {exposure}; give a positive number (or None: automatic)")
+        raise RenderError(f"exposure is {exposure}; give a positive number (or None: automatic)")
     return np.round(255 * srgb(np.asarray(radiosity) * exposure)).astype(np.uint8)

@@ -22,6 +22,7 @@ import os
 
 import numpy as np
 
+from ..errors import RenderError
 from ..files import replacing
 from ..photometry import LUMINANCE, auto_exposure, weighted_percentile
 from ..records import Camera, Patches, Solution
@@ -30,6 +31,8 @@ from .tonemap import tone_map
 from ..patches.smoothing import vertex_radiosity
 
 SHADINGS = ("gouraud", "flat")
+MIN_PIXELS, MAX_PIXELS = 16, 8192        # the sides a picture may have
+MAX_SUBDIVISIONS = 64
 
 
 def pyvista():
@@ -123,21 +126,26 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
     -------
     list of (height, width, 3) uint8
     """
+    check_picture(size, subdivisions)
     patches = solution.patches
     if patches is None:
-        raise ValueError("this solution carries no patches to draw; solve with "
-                         "prosim.solve(patches, ...) or load a saved one with Solution.load")
+        raise RenderError("this solution carries no patches to draw; solve with "
+                          "prosim.solve(patches, ...) or load a saved one with Solution.load")
     if shading not in SHADINGS:
-        raise ValueError(f"shading is {shading!r}; one of {', '.join(SHADINGS)}")
+        raise RenderError(f"shading is {shading!r}; one of {', '.join(SHADINGS)}")
     values, paint = _painting(solution, quantity, exposure)
     series = [values] if radiosities is None else [np.asarray(r, float) for r in radiosities]
     if radiosities is not None and not (isinstance(quantity, str) and quantity == "radiosity"):
-        raise ValueError("radiosities per frame are drawn as radiosity; leave quantity alone")
+        raise RenderError("radiosities per frame are drawn as radiosity; leave quantity alone")
     cameras = list(cameras)
     count = max(len(cameras), len(series))
     if len(cameras) not in (1, count) or len(series) not in (1, count):
-        raise ValueError(f"{len(cameras)} cameras and {len(series)} radiosities: give one of "
-                         "each per frame, or a single one to repeat")
+        raise RenderError(f"{len(cameras)} cameras and {len(series)} radiosities: give one of "
+                          "each per frame, or a single one to repeat")
+    for k, camera in enumerate(cameras):
+        if camera is not None and not isinstance(camera, Camera):
+            raise RenderError(f"camera {k} is {camera!r}, not a prosim Camera; make one with "
+                              "prosim.Camera(eye=(x, y, z), target=(x, y, z))")
     cameras = [c or patches.camera or _default_camera(patches) for c in cameras]
     pv = pyvista()
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
@@ -193,8 +201,8 @@ def _painting(solution: Solution, quantity, exposure):
     if not isinstance(quantity, str):
         values = np.asarray(quantity, dtype=float)
         if values.shape != (solution.patches.n,) or not np.all(np.isfinite(values)):
-            raise ValueError(f"a quantity to draw must be {solution.patches.n} finite values, "
-                             f"one per patch; got shape {values.shape}")
+            raise RenderError(f"a quantity to draw must be {solution.patches.n} finite values, "
+                              f"one per patch; got shape {values.shape}")
         return values[:, None], lambda v: v[:, 0]
     if quantity == "radiosity":
         exposure = auto_exposure(solution.patches, solution.radiosity) if exposure is None \
@@ -203,10 +211,10 @@ def _painting(solution: Solution, quantity, exposure):
         return solution.radiosity, lambda v: tone_map(v, exposure)
     if quantity == "irradiance":
         if solution.irradiance is None:
-            raise ValueError("this solution has no irradiance (solutions saved before it was "
-                             "kept); solve again to draw it")
+            raise RenderError("this solution has no irradiance (solutions saved before it was "
+                              "kept); solve again to draw it")
         return (solution.irradiance @ LUMINANCE)[:, None], lambda v: v[:, 0]
-    raise ValueError(f"quantity is {quantity!r}; one of {', '.join(QUANTITIES)}")
+    raise RenderError(f"quantity is {quantity!r}; one of {', '.join(QUANTITIES)}")
 
 
 def _colouring(quantity, values: np.ndarray, bar: bool, areas=None, label=None,
@@ -258,12 +266,31 @@ def _linear_mesh(patches: Patches, values: np.ndarray):
     return points, faces[faces >= 0].astype(np.int64), vertex_values
 
 
+def check_picture(size, subdivisions: int = 1) -> None:
+    """A RenderError unless ``size`` is two whole numbers of pixels from MIN_PIXELS to
+    MAX_PIXELS (VTK aborts the whole process on a window it cannot make; a zero size it
+    silently makes 300 x 300) and ``subdivisions`` from 1 to MAX_SUBDIVISIONS."""
+    try:
+        width, height = size
+    except (TypeError, ValueError):
+        raise RenderError(f"size is {size!r}; give (width, height) in pixels, e.g. (800, 600)") \
+            from None
+    for name, value in (("width", width), ("height", height)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or \
+                not MIN_PIXELS <= value <= MAX_PIXELS:
+            raise RenderError(f"picture {name} is {value!r}; give a whole number of pixels from "
+                              f"{MIN_PIXELS} to {MAX_PIXELS}")
+    if isinstance(subdivisions, bool) or not isinstance(subdivisions, (int, np.integer)) or \
+            not 1 <= subdivisions <= MAX_SUBDIVISIONS:
+        raise RenderError(f"subdivisions is {subdivisions!r}; give a whole number from 1 to "
+                          f"{MAX_SUBDIVISIONS} (cells along a quad's side; a quad of a good "
+                          "mesh shows no more than 16)")
+
+
 def _bilinear_mesh(patches: Patches, values: np.ndarray, k: int):
     """Triangles as they are, quads as k x k grids; vertex values (n, c) carried along.
 
     Returns points (m, 3), pyvista cells (flat int array), values (m, c)."""
-    if not (isinstance(k, (int, np.integer)) and k >= 1):
-        raise ValueError(f"subdivisions is {k!r}; give a positive integer")
     points, corners, values = vertex_radiosity(patches, values)
     tri = corners[~patches.is_quad][:, :3]
     quads = corners[patches.is_quad]                              # (q, 4)

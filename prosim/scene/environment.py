@@ -64,8 +64,9 @@ class Environment:
             if not isinstance(obj, (Body, Sheet)):
                 raise SceneError(f"scene {self.name!r}: objects[{k}] is {obj!r}, not a Body or "
                                  "Sheet; wrap build123d shapes as Body(shape, material)")
-        if not (np.isfinite(self.tolerance) and self.tolerance > 0):
-            raise SceneError(f"scene {self.name!r}: tolerance is {self.tolerance}; use a small "
+        if isinstance(self.tolerance, bool) or not isinstance(self.tolerance, (int, float)) \
+                or not (np.isfinite(self.tolerance) and self.tolerance > 0):
+            raise SceneError(f"scene {self.name!r}: tolerance is {self.tolerance!r}; use a small "
                              "positive length such as 0.01")
         table = FaceTable(face_leaf=[], leaves=[], face_material=[])
         enclosure = to_manifold(self.enclosure, self.tolerance, table)

@@ -26,22 +26,37 @@ half-angles under 10 degrees).
 
 A solid with any other face or edge kind (B-splines, ellipses from oblique cuts made by
 build123d's own booleans, trimmed curved faces) returns ``None`` and is left to OpenCASCADE.
+
+Before any facet is made, :func:`check_facet_count` estimates the facets from the tolerance
+and the faces' radii (a chord of a circle of radius r within ``tolerance`` spans about
+``2 acos(1 - tolerance / r)``) and refuses a solid that would get more than ``MAX_FACETS``,
+saying which tolerance would do; a face whose size, radius or parameters are not finite is
+refused too, so nothing here loops on nan.
 """
 from __future__ import annotations
 
 import math
+from numbers import Real
 
 import numpy as np
 
+from ..errors import SceneError
 from ..geometry import merge_close_points
 from ..polygons import fill
 
 ANGULAR_DEFLECTION = 0.35   # radians, the largest angle one facet may span
+MAX_FACETS = 1_000_000
+"""The most facets one solid may get. Each facet of a curved surface is a planar region of
+its own, so at least one patch, and ``make_patches`` makes at most 1 000 000 patches in all
+(:data:`prosim.patches.budget.MAX_PATCHES`): a solid with more could never be meshed. Faceting
+one at the limit takes 10 to 20 s (measured: a torus, a sphere); a tolerance a hundred times
+smaller would take hours."""
+REVOLVED_KINDS = ("cylinder", "cone", "sphere", "torus")
 TRANSITION_HEIGHT = 0.87    # height of a count-halving band, in segment lengths (equilateral)
 HALVING_KINDS = ("sphere", "cone")
 
 
-def facet_solid(shape, tolerance: float):
+def facet_solid(shape, tolerance: float, name: str = "solid"):
     """Facet a closed solid made of planar and revolved faces, or return None.
 
     Parameters
@@ -49,12 +64,21 @@ def facet_solid(shape, tolerance: float):
     shape : build123d Shape
     tolerance : float
         Chordal tolerance in scene units.
+    name : str
+        The solid's name, for error messages.
 
     Returns
     -------
     None, or (vertices (v, 3) float, triangles (t, 3) int, face (t,) int): triangles ordered
     counter-clockwise seen from outside, ``face`` the index in ``shape.faces()``.
+
+    Raises
+    ------
+    SceneError
+        If the solid would get more than MAX_FACETS facets, or its geometry is not finite
+        (:func:`check_facet_count`).
     """
+    check_facet_count(shape, tolerance, name)
     faces = shape.faces()
     eps = 1e-8 * max(1.0, _size(shape))  # points closer than this to an edge lie on it
     # curved faces first: the planar faces take the curved faces' points on their edges
@@ -90,6 +114,131 @@ def _segment_angle(radius: float, tolerance: float) -> float:
     if radius <= tolerance / 2:
         return ANGULAR_DEFLECTION
     return min(ANGULAR_DEFLECTION, 2 * math.acos(1 - tolerance / radius))
+
+
+def _chord_angle(radius: float, tolerance: float) -> float:
+    """:func:`_segment_angle` for the estimates, written to keep its digits when
+    ``tolerance / radius`` is far below the float64 epsilon (2 acos(1 - x) = 4 asin(sqrt(x/2)))."""
+    if radius <= tolerance / 2:
+        return ANGULAR_DEFLECTION
+    return min(ANGULAR_DEFLECTION, 4 * math.asin(math.sqrt(tolerance / (2 * radius))))
+
+
+def _face_measures(face, kind: str):
+    """What the facet estimate of one face needs, read once: (kind, du, dv, widest and
+    narrowest radius, radius of the generator (inf: straight), area). Raises ValueError naming
+    what is not finite."""
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.BRepTools import BRepTools
+
+    bounds = BRepTools.UVBounds_s(face.wrapped)
+    if not all(math.isfinite(b) for b in bounds):
+        raise ValueError(f"its {kind} face has parameter bounds {[round(b, 6) for b in bounds]}")
+    if kind == "plane":
+        return kind, 0.0, 0.0, 0.0, 0.0, math.inf, 0.0
+    u0, u1, v0, v1 = bounds
+    du, dv = min(u1 - u0, 2 * math.pi), v1 - v0
+    if kind in REVOLVED_KINDS:
+        rev = _Revolved(BRepAdaptor_Surface(face.wrapped), kind)
+        if not (math.isfinite(rev.a) and math.isfinite(rev.b)):
+            raise ValueError(f"its {kind} face has radii {rev.a} and {rev.b}")
+        radii = rev.rho(np.linspace(v0, v1, 65))
+        widest, narrowest = float(radii.max()), float(radii.min())
+        if kind == "torus":
+            widest = max(widest, abs(rev.a) + abs(rev.b))
+        return kind, du, dv, widest, narrowest, rev.curvature_radius, 0.0
+    # any other surface (B-spline, extrusion, offset, ...): taken as doubly curved, with
+    # the radius of its bounding box
+    box = face.bounding_box()
+    size = max(box.size.X, box.size.Y, box.size.Z)
+    area = face.area
+    if not (math.isfinite(size) and math.isfinite(area)):
+        raise ValueError(f"its {kind} face is {size} across, of area {area}")
+    return kind, 0.0, 0.0, size / 2, size / 2, size / 2, area
+
+
+def _facets_of(measures, tolerance: float) -> float:
+    """About how many facets one face gets at ``tolerance`` (on spheres and tori an upper
+    bound: their rings as if none halved)."""
+    kind, du, dv, widest, narrowest, generator, area = measures
+    if kind == "plane":
+        return 0.0
+    if kind not in REVOLVED_KINDS:
+        side = generator * _chord_angle(generator, tolerance / 2)
+        return 2 * area / side ** 2 if side > 0 else math.inf
+    doubly = math.isfinite(generator)
+    tol_u = tolerance / 2 if doubly else tolerance
+    n_u = math.ceil(du / _chord_angle(widest, tol_u))
+    n_v = math.ceil(dv / _chord_angle(generator, tol_u)) if doubly else 1
+    if kind in HALVING_KINDS:  # the count on the widest ring is rounded up as _revolved_face does
+        min_count = 3 if du > 2 * math.pi - 1e-9 else 1
+        levels = 60 if narrowest <= 1e-9 * widest else \
+            math.floor(math.log2(widest / narrowest) + 1e-9)
+        while levels > 0 and math.ceil(n_u / 2 ** levels) < min_count:
+            levels -= 1
+        n_u = math.ceil(n_u / 2 ** levels) * 2 ** levels
+    # a cone's bands where the count halves add at most as many facets again
+    return 2.0 * n_u * n_v * (2 if kind == "cone" else 1)
+
+
+def estimate_facets(shape, tolerance: float) -> list:
+    """About how many facets each face of ``shape`` gets at ``tolerance``, made from the
+    faces' radii and parameter ranges alone (cheap, and the same for OpenCASCADE's mesher).
+
+    Returns
+    -------
+    list of (face index, measures, estimate), one per face: ``measures`` as
+    :func:`_face_measures` reads them. Raises ValueError if some size, radius or parameter of
+    a face is not finite.
+    """
+    out = []
+    for k, face in enumerate(shape.faces()):
+        measures = _face_measures(face, face.geom_type.name.lower())
+        out.append((k, measures, _facets_of(measures, tolerance)))
+    return out
+
+
+def check_facet_count(shape, tolerance: float, name: str, what: str = "solid",
+                      limit: int | None = None) -> None:
+    """Raise SceneError if ``shape`` would get more than ``limit`` (MAX_FACETS) facets at
+    ``tolerance``, naming the tolerance that would fit, or if its geometry is not finite."""
+    limit = MAX_FACETS if limit is None else limit
+    if isinstance(tolerance, bool) or not isinstance(tolerance, Real) or \
+            not (math.isfinite(tolerance) and tolerance > 0):
+        raise SceneError(f"{what} {name!r}: the tolerance is {tolerance!r}; give a small "
+                         "positive length such as 0.01")
+    try:
+        faces = estimate_facets(shape, tolerance)
+    except ValueError as exc:
+        raise SceneError(f"{what} {name!r} is not finite: {exc}; check the sizes and "
+                         "placements its shape was built with (a nan or inf in Box(...), "
+                         "Pos(...), Rot(...))") from exc
+    total = sum(n for _, _, n in faces)
+    if total <= limit:
+        return
+
+    def fits(t):
+        return sum(_facets_of(m, t) for _, m, _ in faces) <= limit
+
+    _, (kind, _du, _dv, radius, *_), most = max(faces, key=lambda f: f[2])
+    head = (f"{what} {name!r} would get about {total:.3g} facets at tolerance {tolerance:.3g}, "
+            f"more than MAX_FACETS = {limit:,} (each facet of a curved surface becomes a patch "
+            f"at least); the most, about {most:.2g}, on its {kind} face of radius {radius:.3g}")
+    size = _size(shape)
+    if not fits(size):
+        raise SceneError(f"{head}. Even a tolerance as large as the solid ({size:.3g}) would "
+                         "not do: make it smaller")
+    lo, hi = math.log(tolerance), math.log(size)
+    for _ in range(50):
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if fits(math.exp(mid)) else (mid, hi)
+    raise SceneError(f"{head}. Give a tolerance of at least {round_up(math.exp(hi)):.2g}")
+
+
+def round_up(x: float) -> float:
+    """``x`` rounded up to two significant digits: the limits that errors quote stay true."""
+    step = 10.0 ** (math.floor(math.log10(x)) - 1)
+    return math.ceil(x / step - 1e-9) * step
 
 
 # curved faces -------------------------------------------------------------------------
@@ -182,7 +331,9 @@ def _revolved_face(face, kind, tolerance):
 
     # the count on the widest ring: the smallest that is accurate everywhere on the face
     everywhere = np.linspace(v0, v1, 65)
-    n_u = _smallest(lambda n: accurate(n, everywhere), min_count)
+    n_u = _smallest(lambda n: accurate(n, everywhere), min_count, MAX_FACETS)
+    if n_u is None:
+        return None
     rho_max = float(rev.rho(everywhere).max())
     pole = 1e-9 * rho_max
 
@@ -219,10 +370,13 @@ def _revolved_face(face, kind, tolerance):
     return points, tris
 
 
-def _smallest(ok, start: int) -> int:
-    """The smallest integer n >= start with ok(n), for ok monotone in n."""
+def _smallest(ok, start: int, limit: int):
+    """The smallest integer n >= start with ok(n), for ok monotone in n; None if there is
+    none up to ``limit`` (never ok: a nan)."""
     hi = start
     while not ok(hi):
+        if hi > limit:
+            return None
         hi *= 2
     lo = start - 1  # not ok (or below the range)
     while hi - lo > 1:
@@ -261,7 +415,10 @@ def _cone_rings(rev, v0, v1, n_u, levels, du, tol_u, min_count, pole):
     wide, narrow = (v0, v1) if rev.rho(v0) >= rev.rho(v1) else (v1, v0)
     rho_max, rho_end = float(rev.rho(wide)), float(rev.rho(narrow))
     side = rev.a + rev.b * (v0 + v1) / 2   # the sign of the radius along the face
-    v_of = lambda rho: (math.copysign(rho, side) - rev.a) / rev.b
+
+    def v_of(rho):
+        return (math.copysign(rho, side) - rev.a) / rev.b
+
     rings, counts = [wide], [n_u]
     c, rho_now = n_u, rho_max
     for k in range(levels):
@@ -317,7 +474,7 @@ def _zipper(a, ua, b, ub, points, convex):
             advance_a = ua[i + 1] <= ub[k + 1] + 1e-12
             if convex:
                 p0, p1, q0, q1 = points[a[i]], points[a[i + 1]], points[b[k]], points[b[k + 1]]
-                normal = np.cross(p1 - p0, q0 - p0)
+                normal = _cross(p1 - p0, q0 - p0)
                 size = np.linalg.norm(normal) * np.linalg.norm(q1 - p0)
                 fourth, centre = (q1 - p0) @ normal, (inside - p0) @ normal
                 if abs(fourth) > 1e-9 * size:  # not a planar trapezoid: keep it convex
@@ -329,6 +486,14 @@ def _zipper(a, ua, b, ub, points, convex):
             out.append((a[i], b[k + 1], b[k]))
             k += 1
     return out
+
+
+def _cross(a, b) -> np.ndarray:
+    """``np.cross`` of two 3-vectors, to the same digits, without its overhead (which was most
+    of the time faceting a sphere took)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 # planar faces ----------------------------------------------------------------------------

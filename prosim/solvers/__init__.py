@@ -10,7 +10,8 @@ from ..formfactors import get_method
 from ..memory import check_room
 from ..records import FormFactors, Patches, Solution
 from ..registry import instantiate
-from .base import Problem, Solver, SolverError, make_problem, run
+from ..bounds import check_knobs
+from .base import RUN_KNOBS, Problem, Solver, SolverError, make_problem, run
 from .cg import ConjugateGradient
 from .direct import Direct
 from .gauss_seidel import GaussSeidel
@@ -54,6 +55,7 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
         (:func:`prosim.solvers.base.check_factors`); False skips the O(n^2) pass, and solves
         factors that break it (an unoccluded method in an occluded scene, on purpose).
     """
+    check_knobs("solve", {"tol": tol, "max_steps": max_steps}, RUN_KNOBS, SolverError)
     if isinstance(method, str):
         method = get_method(method)
     problem = make_problem(patches, form_factors, method, check)

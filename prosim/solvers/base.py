@@ -18,6 +18,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..bounds import Knob, check_knobs
 from ..errors import SolverError
 from ..formfactors.base import FormFactorMethod, cached_on
 from ..records import FormFactors, Patches, Solution
@@ -99,6 +100,10 @@ class Problem:
 # room, cornell_box, cube_in_cube and hollow_pyramid); above this, light is being made
 # (analytic, blind to occlusion, sums to 1.26 .. 2.16 on them)
 ROW_SUM_TOLERANCE = 0.25
+# what :func:`run` takes beside the solver's own knobs
+RUN_KNOBS = {"tol": Knob(1e-14, 1, why="the relative residual to reach; double precision "
+                         "rounds below 1e-14"),
+             "max_steps": Knob(1, 10 ** 9, integer=True)}
 CHECK_ROWS = 1024           # rows checked at a time (no n x n temporaries)
 
 
@@ -185,7 +190,8 @@ class Solver:
     exact solve), and ``estimate_is_bound``: :meth:`steps_needed` is an upper bound, often
     far above what the solve takes, so it is printed and a ``max_steps`` below it is no
     reason to refuse (otherwise the estimate is close, and such a ``max_steps`` is refused
-    before any work).
+    before any work). ``knobs``: knob -> :class:`~prosim.bounds.Knob`, what each knob may
+    be, checked when the solver is made (every knob declares one).
     """
 
     name: ClassVar[str] = ""
@@ -193,6 +199,10 @@ class Solver:
     needs_matrix: ClassVar[bool] = True
     compare_tolerances: ClassVar[tuple] = COMPARE_TOLERANCES
     estimate_is_bound: ClassVar[bool] = False
+    knobs: ClassVar[dict[str, Knob]] = {}
+
+    def __post_init__(self):
+        check_knobs(self.name, self.parameters(), self.knobs, SolverError)
 
     def init(self, problem: Problem) -> dict:
         raise NotImplementedError
@@ -230,10 +240,8 @@ def run(solver: Solver, problem: Problem, tol: float, max_steps: int, progress: 
     """Loop init/step until the relative residual is below ``tol`` or ``max_steps``.
 
     The relative residual is max over bands of sum_i |E + K B - B|_i / sum_i E_i."""
-    if not tol > 0:
-        raise SolverError(f"tol is {tol}; give a positive relative residual, e.g. 1e-6")
-    if not (isinstance(max_steps, (int, np.integer)) and max_steps >= 1):
-        raise SolverError(f"max_steps is {max_steps!r}; give a positive integer")
+    check_knobs(f"solve ({solver.name})", {"tol": tol, "max_steps": max_steps}, RUN_KNOBS,
+                SolverError)
     needed = solver.steps_needed(problem, tol)
     if problem.matrix is not None and solver.kind != "direct":
         radius = problem.spectral_bound()

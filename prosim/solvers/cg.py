@@ -25,6 +25,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..bounds import Knob
 from .base import Solver, SolverError
 from .kernels import device_arrays, gather, kernel, residual
 
@@ -154,11 +155,10 @@ class ConjugateGradient(Solver):
 
     name: ClassVar[str] = "cg"
     kind: ClassVar[str] = "gathering"
-
-    def __post_init__(self):
-        if self.nonsymmetric not in CHOICES:
-            raise SolverError(f"cg: nonsymmetric is {self.nonsymmetric!r}; one of "
-                              f"{', '.join(CHOICES)}")
+    knobs: ClassVar[dict[str, Knob]] = {
+        "nonsymmetric": Knob(choices=CHOICES),
+        "reciprocity_tolerance": Knob(0, 1, why="the relative asymmetry of A F taken as "
+                                      "reciprocal")}
 
     def init(self, problem):
         asymmetry = _asymmetry(problem.matrix, problem.areas)

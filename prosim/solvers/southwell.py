@@ -19,7 +19,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import Solver, SolverError
+from ..bounds import Knob
+from .base import Solver
 from .kernels import device_arrays, kernel
 
 
@@ -49,10 +50,8 @@ class Southwell(Solver):
 
     name: ClassVar[str] = "southwell"
     kind: ClassVar[str] = "gathering"
-
-    def __post_init__(self):
-        if not (isinstance(self.per_step, (int, np.integer)) and self.per_step >= 0):
-            raise SolverError(f"southwell: per_step is {self.per_step!r}; give 0 (a sweep) or more")
+    knobs: ClassVar[dict[str, Knob]] = {"per_step": Knob(
+        0, 10 ** 9, integer=True, why="relaxations a step; 0: one sweep, n of them")}
 
     def matrix_copies(self, problem):
         return 2     # F^T on the device, built from a numpy transpose

@@ -1,4 +1,5 @@
 """Every bad input gets a clear error naming the object, the value and the fix."""
+import re
 import textwrap
 
 import pytest
@@ -47,7 +48,6 @@ def test_degenerate_primitives_are_reported():
     from prosim.scene import pyramid
     with pytest.raises(SceneError, match=r"pyramid\(1, 1, 0\): all sizes must be > 0"):
         pyramid(1, 1, 0)
-
 
 
 def test_object_outside_the_enclosure_is_not_lost_silently():
@@ -143,3 +143,9 @@ def test_toml_semantic_errors_give_the_line(tmp_path, change, line, words):
         load_scene(path)
     assert f"scene.toml:{line}:" in str(info.value)
     assert words in str(info.value)
+
+
+@pytest.mark.parametrize("tolerance", ["0.01", None, True, float("nan"), -0.01, 0])
+def test_a_tolerance_that_is_not_a_positive_length_is_named(tolerance):
+    with pytest.raises(SceneError, match=rf"tolerance is {re.escape(repr(tolerance))}; use"):
+        box_room(tolerance=tolerance).build()
