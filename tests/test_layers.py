@@ -27,7 +27,7 @@ LAYERS = [
     ("patches",),
     ("formfactors",),
     ("solvers",),
-    ("adaptive",),
+    ("adaptive", "hierarchical"),
     ("render",),
     ("trade", "design", "compare"),
     ("bench", "run", "lessons"),

@@ -1,0 +1,162 @@
+"""Hierarchical radiosity (Hanrahan, Salzman & Aupperle 1991) over the patches' quadtrees.
+
+Part 1 of issue 26, without clustering: every patch is the root of a quadtree
+(:class:`prosim.patches.Hierarchy`); light is exchanged along *links* between nodes at the
+level their oracle asks for (:mod:`.refine`), each link's form factor exact for the
+unoccluded pair and its visibility a share of shadow rays (:mod:`.links`); the radiosities
+come from Jacobi sweeps of gather and push-pull (:mod:`.pushpull`). Refinement is done
+first at the emitters' light, then again with the reflected light (multigridding), up to
+``passes`` times.
+
+The first links join every pair of patches that see each other: n^2 pairs, the cost
+clustering (Smits, Arvo & Greenberg 1994; Sillion 1995) will remove. Transmission is not
+done yet: transmitting patches are refused.
+
+Parameters
+----------
+eps : float, default 1e-3
+    A link is refined while its oracle is over eps times the emitted power (the max band of
+    sum A E): a share, so the same eps means the same on any scene's scale.
+min_area : float, optional
+    Nodes no larger than this (scene units squared) are not split; default 1e-4 of the
+    patches' total area.
+max_elements : int, default 100 000
+    Leaves at most.
+max_links : int, default 5 000 000
+    Links at most.
+oracle : "bf" or "error", default "error"
+    BF refinement, or its variant that bounds the factor's own error (see :mod:`.refine`).
+receive : "nodes" or "leaves", default "nodes"
+    Links end at the node the oracle chose, their light pushed down (Hanrahan et al.), or
+    are moved down to the leaves (each leaf then gathers with its own exact factors, and
+    the furnace holds at every leaf; more links). See :mod:`.refine`.
+passes : int, default 3
+    Refinements at most (the first at the emitters' light, the others at the solution's).
+tol, max_steps
+    For the sweeps, as :func:`prosim.solve`.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..bounds import Knob, check_knobs
+from ..errors import SolverError
+from ..formfactors.visibility import Visibility
+from ..patches.hierarchy import Hierarchy
+from ..records import Patches, Solution
+from .links import Links, estimate, initial_pairs, node_patches
+from .pushpull import gather_push_pull, leaf_ranges
+from .refine import ORACLES, RECEIVERS, refine
+
+KNOBS = {
+    "eps": Knob(1e-12, 1.0, why="a share of the emitted power"),
+    "min_area": Knob(0.0, 1e30, why="an area in scene units squared"),
+    "max_elements": Knob(1, 10 ** 8, integer=True, why="leaves at most"),
+    "max_links": Knob(1, 10 ** 9, integer=True, why="links at most"),
+    "oracle": Knob(choices=ORACLES),
+    "receive": Knob(choices=RECEIVERS),
+    "passes": Knob(1, 20, integer=True, why="refinements at most"),
+    "tol": Knob(1e-14, 1.0, why="a relative change of power"),
+    "max_steps": Knob(1, 10 ** 6, integer=True, why="Jacobi sweeps at most"),
+}
+
+
+@dataclass(frozen=True)
+class HierarchicalSolution:
+    """What :func:`solve` gives.
+
+    Attributes
+    ----------
+    solution : Solution
+        On the leaves (``solution.patches`` is ``hierarchy.elements()``: render this one);
+        its ``irradiance`` is what each leaf gathers.
+    patch_radiosity : (n, 3) float
+        Each input patch's area mean, comparable with :func:`prosim.solve`'s.
+    hierarchy : Hierarchy
+    links : Links
+    node_radiosity : (N, 3) float
+        Every node's radiosity (the area mean of its leaves').
+    figures : dict
+        nodes, leaves, links, rays, seconds, passes, steps, stopped (why refinement
+        stopped: "converged", "max_elements" or "max_links").
+    """
+
+    solution: Solution
+    patch_radiosity: np.ndarray
+    hierarchy: Hierarchy
+    links: Links
+    node_radiosity: np.ndarray
+    figures: dict
+
+
+def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
+          max_elements: int = 100_000, max_links: int = 5_000_000, oracle: str = "error",
+          receive: str = "nodes", passes: int = 3, tol: float = 1e-6,
+          max_steps: int = 10_000) -> HierarchicalSolution:
+    """Hierarchical radiosity of ``patches`` (see the module docstring for the knobs)."""
+    start = time.perf_counter()
+    if not isinstance(patches, Patches):
+        raise SolverError(f"hierarchical solve needs prosim Patches, got {type(patches).__name__}")
+    total_area = float(patches.areas.sum())
+    if min_area is None:
+        min_area = 1e-4 * total_area
+    knobs = {"eps": eps, "min_area": min_area, "max_elements": max_elements,
+             "max_links": max_links, "oracle": oracle, "receive": receive, "passes": passes,
+             "tol": tol, "max_steps": max_steps}
+    check_knobs("hierarchical", knobs, KNOBS, SolverError)
+    if np.any(patches.transmittance > 0):
+        names = sorted({patches.materials[k].name for k in
+                        np.unique(patches.material[(patches.transmittance > 0).any(axis=1)])})
+        raise SolverError(f"hierarchical: materials {names} transmit light, and part 1 of "
+                          "hierarchical radiosity does not do transmission yet; use "
+                          "prosim.solve with a form-factor method")
+    if max_elements < patches.n:
+        raise SolverError(f"hierarchical: max_elements is {max_elements}, fewer than the "
+                          f"{patches.n} patches; give at least {patches.n}")
+    vis = Visibility.of(patches)
+    rays_before = vis.rays
+    hierarchy = Hierarchy.of(patches)
+    links = estimate(hierarchy, node_patches(hierarchy), *initial_pairs(patches), vis)
+    power = float((patches.areas[:, None] * patches.emission).sum(axis=0).max())
+    threshold = eps * power if power > 0 else np.inf
+    node_b = patches.emission.copy()                      # the first pass: the emitters' light
+    ranges = None
+    leaf_b = None
+    steps, done, stopped, rounds = 0, 0, "converged", 0
+    history = []
+    for _ in range(passes):
+        refined = refine(hierarchy, links, node_b, threshold, min_area, max_elements,
+                         max_links, oracle, receive, ranges)
+        grown = len(refined.hierarchy.corners) > len(hierarchy.corners)
+        if leaf_b is not None and grown:            # start from the last pass, pushed down
+            leaf_b = refined.node_radiosity[refined.hierarchy.leaves]
+        hierarchy, links, stopped = refined.hierarchy, refined.links, refined.stopped
+        rounds += refined.rounds
+        if done and not refined.refined:
+            break
+        leaf_areas = hierarchy.areas()[hierarchy.leaves]
+        gathered = gather_push_pull(hierarchy, links, leaf_areas, tol, max_steps, leaf_b)
+        node_b, leaf_b = gathered.node_radiosity, gathered.leaf_radiosity
+        ranges = leaf_ranges(hierarchy, leaf_b)
+        steps += gathered.steps
+        history.append(gathered.residual)
+        done += 1
+        if stopped != "converged":
+            break
+    elements = hierarchy.elements()
+    seconds = time.perf_counter() - start
+    figures = {"nodes": len(hierarchy.corners), "leaves": len(hierarchy.leaves),
+               "links": len(links), "rays": vis.rays - rays_before, "seconds": seconds,
+               "passes": done, "rounds": rounds, "steps": steps, "stopped": stopped}
+    solution = Solution(gathered.leaf_radiosity, elements.areas, "hierarchical", knobs, steps,
+                        gathered.converged, seconds,
+                        {"residual": np.concatenate(history)}, patches=elements,
+                        irradiance=gathered.leaf_irradiance)
+    return HierarchicalSolution(solution, gathered.node_radiosity[:patches.n], hierarchy,
+                                links, gathered.node_radiosity, figures)
+
+
+__all__ = ["HierarchicalSolution", "Links", "solve", "KNOBS"]

@@ -1,0 +1,171 @@
+"""Links of hierarchical radiosity (Hanrahan, Salzman & Aupperle 1991) and their oracles.
+
+A link carries light from a source node ``s`` to a receiver node ``r`` of the patches'
+quadtrees (:class:`prosim.patches.Hierarchy`):
+
+    r gathers  rho_r F_rs V_rs B_s
+
+with ``F_rs`` the form factor from ``r`` to ``s`` averaged over ``r``'s area, and ``V_rs``
+the share of it that nothing blocks. Both are estimated in batches, never one link at a
+time:
+
+* ``F_rs`` is exact for the unoccluded pair: :func:`prosim.formfactors.analytic.
+  unoccluded_exchange` on the nodes' polygons (the contour integral where the nodes are
+  close, clipped where one straddles the other's plane; the Gauss product rule of the kernel
+  only where its error bound is under ``FACTOR_TOL``). Exact factors make a closed box's
+  rows sum to 1 at any level, so the furnace holds for any refinement.
+* ``V_rs`` is the share of ``VISIBILITY_ORDER``\\ :sup:`2` shadow rays that reach: Gauss
+  points of ``r`` paired with the mirrored Gauss points of ``s`` (point k of one with point
+  k' of the other, k -> k' an involution, so the segments of ``V_sr`` are those of ``V_rs``
+  and visibility is reciprocal), each ray started ``offset`` off its surface as the other
+  ray-casting methods do (Embree works in single precision). Only segments whose two ends
+  face each other count.
+* ``spread_rs``: how much the point-to-polygon factor to ``s`` varies over ``r``'s Gauss
+  points (max - min), the bound on the factor's own error that the ``"error"`` oracle uses.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..formfactors.analytic import unoccluded_exchange
+from ..formfactors.polygons import point_to_polygon
+from ..formfactors.sampling import sample_points
+from ..formfactors.visibility import Visibility
+from ..patches.hierarchy import Hierarchy
+from ..records import Patches
+
+VISIBILITY_ORDER = 4     # 4 x 4 shadow rays per link
+FACTOR_TOL = 1e-9        # kernel rule allowed where its error bound is under this
+CHUNK = 50_000           # links estimated per batch (bounds the (b, 16, 4, 3) arrays)
+
+
+@dataclass(frozen=True)
+class Links:
+    """Links between nodes of a hierarchy.
+
+    Attributes
+    ----------
+    receiver, source : (k,) int
+        Node indices (into the hierarchy's nodes).
+    factor : (k,) float
+        F_rs, the unoccluded form factor from the receiver to the source, averaged over the
+        receiver's area.
+    visibility : (k,) float
+        V_rs in [0, 1], the share of shadow rays between them that reach.
+    spread : (k,) float
+        Max - min of the point-to-polygon factor over the receiver's sample points.
+    """
+
+    receiver: np.ndarray
+    source: np.ndarray
+    factor: np.ndarray
+    visibility: np.ndarray
+    spread: np.ndarray
+
+    def __post_init__(self):
+        for name, dtype in (("receiver", np.int64), ("source", np.int64), ("factor", float),
+                            ("visibility", float), ("spread", float)):
+            value = np.array(getattr(self, name), dtype=dtype)
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+    def __len__(self) -> int:
+        return len(self.receiver)
+
+    @property
+    def transfer(self) -> np.ndarray:
+        """(k,) float: F_rs V_rs, what each link's receiver gathers per unit source radiosity."""
+        return self.factor * self.visibility
+
+    def select(self, keep) -> "Links":
+        """The links at ``keep`` (any numpy index)."""
+        return Links(self.receiver[keep], self.source[keep], self.factor[keep],
+                     self.visibility[keep], self.spread[keep])
+
+    @staticmethod
+    def join(parts) -> "Links":
+        """The links of several records, one after another."""
+        parts = list(parts)
+        return Links(*(np.concatenate([getattr(p, f) for p in parts]) for f in
+                       ("receiver", "source", "factor", "visibility", "spread")))
+
+    @staticmethod
+    def empty() -> "Links":
+        return Links(np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros(0), np.zeros(0))
+
+
+def node_patches(hierarchy: Hierarchy) -> Patches:
+    """Every node of ``hierarchy`` (inner nodes too) as a patch, node i = patch i, with its
+    patch's material: what the batched form-factor code works on."""
+    p = hierarchy.patches
+    return Patches.from_corners(hierarchy.vertices, hierarchy.corners,
+                                p.material[hierarchy.patch], p.materials, name=p.name)
+
+
+def estimate(hierarchy: Hierarchy, nodes: Patches, receiver, source,
+             visibility: Visibility | None = None) -> Links:
+    """Links for the node pairs (receiver[i], source[i]), their factors, visibilities and
+    spreads estimated in batches; pairs that exchange nothing (facing away, or every shadow
+    ray blocked) are left out.
+
+    Parameters
+    ----------
+    hierarchy : Hierarchy
+    nodes : Patches
+        :func:`node_patches` of ``hierarchy``.
+    receiver, source : (b,) int
+    visibility : Visibility, optional
+        Shadow rays against ``hierarchy.patches`` (default: its cached one).
+    """
+    receiver = np.asarray(receiver, dtype=np.int64)
+    source = np.asarray(source, dtype=np.int64)
+    vis = Visibility.of(hierarchy.patches) if visibility is None else visibility
+    parts = []
+    for lo in range(0, len(receiver), CHUNK):
+        r, s = receiver[lo:lo + CHUNK], source[lo:lo + CHUNK]
+        exchange = unoccluded_exchange(nodes, r, s, FACTOR_TOL)[0]
+        seen = exchange > 0
+        r, s = r[seen], s[seen]
+        factor = exchange[seen] / nodes.areas[r]
+        v, spread = _visibility_and_spread(nodes, r, s, vis)
+        live = v > 0
+        parts.append(Links(r[live], s[live], factor[live], v[live], spread[live]))
+    return Links.join(parts) if parts else Links.empty()
+
+
+def _visibility_and_spread(nodes: Patches, r, s, vis: Visibility):
+    """(b,) share of reaching shadow rays and (b,) spread of the point factor over r."""
+    b = len(r)
+    if not b:
+        return np.zeros(0), np.zeros(0)
+    pr = sample_points(nodes, r, VISIBILITY_ORDER)[0]                 # (b, q, 3)
+    ps = sample_points(nodes, s, VISIBILITY_ORDER)[0][:, ::-1]        # mirrored: an involution
+    q = pr.shape[1]
+    nr = np.repeat(nodes.normals[r], q, axis=0)
+    ns = np.repeat(nodes.normals[s], q, axis=0)
+    x, y = pr.reshape(-1, 3), ps.reshape(-1, 3)
+    d = y - x
+    valid = (np.einsum("ij,ij->i", d, nr) > 0) & (np.einsum("ij,ij->i", d, ns) < 0)
+    clear = np.zeros(len(x), bool)
+    cast = np.flatnonzero(valid)
+    if len(cast):
+        clear[cast] = vis.unblocked(x[cast] + vis.offset * nr[cast],
+                                    y[cast] + vis.offset * ns[cast])
+    counted = valid.reshape(b, q).sum(axis=1)
+    reached = clear.reshape(b, q).sum(axis=1)
+    # no segment whose ends face each other (slivers of clipped pairs): trust the factor
+    share = np.where(counted > 0, reached / np.maximum(counted, 1), 1.0)
+    point = point_to_polygon(x, nr, np.repeat(nodes.polygons(s), q, axis=0)).reshape(b, q)
+    return share, point.max(axis=1) - point.min(axis=1)
+
+
+def initial_pairs(patches: Patches) -> tuple[np.ndarray, np.ndarray]:
+    """Every ordered pair of distinct patches, (n (n - 1),) int each: part 1 starts from
+    them all (clustering, which would start from far fewer, is still to come). Pairs that
+    cannot see each other are dropped by :func:`estimate`."""
+    n = patches.n
+    i, j = np.divmod(np.arange(n * n), n)
+    other = i != j
+    return i[other], j[other]

@@ -1,0 +1,221 @@
+"""BF refinement of links (Hanrahan, Salzman & Aupperle 1991), in vectorised rounds.
+
+Each round every link's oracle is evaluated at once; the links over ``threshold`` are
+replaced by links from the children of their larger node (split in the hierarchy first
+where it is a leaf; a sheet's two sides split together, as :meth:`Hierarchy.subdivide`
+does), and the new links are estimated in one batch (:func:`prosim.hierarchical.links.
+estimate`). Rounds go on until no link is over, or none of those over has a node larger
+than ``min_area``, or the next round would pass ``max_elements`` leaves or ``max_links``
+links (then the links that are most over are refined as far as the budget goes, and
+refinement stops, saying why).
+
+Oracles, as power in the same units as ``threshold``. They weigh the light a receiver
+gathers, not only what it reflects: the light a black receiver (a lamp) absorbs must be
+right too, or the energy balance is not (weighing by rho_r, measured on a lit box, left
+links into the lamp coarse and lost 2 % of the power; unweighted, 0.3 %):
+
+* ``"bf"``: A_r F_rs V_rs B_s, the light the link carries (BF refinement);
+* ``"error"``: A_r (B_s (V_rs spread_rs + F_rs [0 < V_rs < 1]) + F_rs V_rs dB_s),
+  a bound on how far the link's light is from what the receiver's leaves would gather
+  each from the source's leaves: the factor's spread over the receiver's points, the
+  whole link where it is partly hidden (a shadow edge crosses it), and the range dB_s of
+  the radiosities of the source's leaves (known from the second pass on; the source's
+  mean stands for them all).
+
+Receivers: with ``receive="nodes"`` (Hanrahan et al.) a link stays at the receiver the
+oracle chose, and what it gathers is pushed down to the leaves below, each leaf taking its
+ancestor's area-mean factor; with ``receive="leaves"`` every link whose receiver has been
+split is moved down to its children (not by the oracle) until every receiver is a leaf:
+sources at every level, elements receive (substructuring, Cohen et al. 1986). Then each
+leaf's own factors, exact, make its row sum to 1 in a closed scene (the furnace holds at
+every leaf for any eps), at the price of more links (each leaf links to a partition of
+the whole scene).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..formfactors.visibility import Visibility
+from ..patches.hierarchy import Hierarchy
+from .links import Links, estimate, node_patches
+
+ORACLES = ("bf", "error")
+RECEIVERS = ("nodes", "leaves")
+THIN = 2.0      # a quad this many times longer one way than the other is halved, not quartered
+
+
+@dataclass(frozen=True)
+class Refined:
+    """What :func:`refine` gives.
+
+    Attributes
+    ----------
+    hierarchy : Hierarchy
+    links : Links
+    node_radiosity : (N, 3) float
+        The radiosities given, new nodes taking their parent's.
+    rounds : int
+    refined : int
+        Links replaced.
+    stopped : str
+        Why refinement stopped: "converged" (no link over the threshold, or none that can
+        split), "max_elements" or "max_links".
+    """
+
+    hierarchy: Hierarchy
+    links: Links
+    node_radiosity: np.ndarray
+    rounds: int
+    refined: int
+    stopped: str
+
+
+def oracle(kind: str, links: Links, areas, radiosity, ranges=None) -> np.ndarray:
+    """(k,) float: each link's oracle (see the module docstring).
+
+    Parameters
+    ----------
+    kind : "bf" or "error"
+    areas : (N,) float
+    radiosity : (N, 3) float
+        Per node.
+    ranges : (N,) float, optional
+        Per node, max - min of its leaves' radiosities (max band); default none.
+    """
+    r, s = links.receiver, links.source
+    light = areas[r] * radiosity[s].max(axis=1)
+    if kind == "bf":
+        return light * links.transfer
+    partial = (links.visibility > 0) & (links.visibility < 1)
+    value = light * (links.visibility * links.spread + links.factor * partial)
+    if ranges is not None:
+        value += areas[r] * links.transfer * ranges[s]
+    return value
+
+
+def refine(hierarchy: Hierarchy, links: Links, node_radiosity, threshold: float,
+           min_area: float, max_elements: int, max_links: int, kind: str = "bf",
+           receive: str = "nodes", ranges=None) -> Refined:
+    """Refine ``links`` until no oracle exceeds ``threshold`` (see the module docstring).
+
+    Parameters
+    ----------
+    hierarchy : Hierarchy
+    links : Links
+    node_radiosity : (N, 3) float
+        B per node, for the oracle (emission in the first pass).
+    threshold : float
+        Power.
+    min_area : float
+        Nodes no larger than this are not split.
+    max_elements, max_links : int
+    kind : "bf" or "error"
+    receive : "nodes" or "leaves"
+        Where links end (see the module docstring); ``max_links`` is checked before links
+        are moved down to leaves.
+    ranges : (N,) float, optional
+        Per node, the range of its leaves' radiosities (for the ``"error"`` oracle).
+    """
+    vis = Visibility.of(hierarchy.patches)
+    radiosity = np.asarray(node_radiosity, dtype=float)
+    ranges = None if ranges is None else np.asarray(ranges, dtype=float)
+    rounds = refined = 0
+    stopped = "converged"
+    while True:
+        areas = hierarchy.areas()
+        value = oracle(kind, links, areas, radiosity, ranges)
+        over = np.flatnonzero(value > threshold)
+        r, s = links.receiver[over], links.source[over]
+        # split the larger node; the other where the larger is already too small
+        split_r = areas[r] >= areas[s]
+        node = np.where(split_r, r, s)
+        small = areas[node] <= min_area
+        split_r = np.where(small, ~split_r, split_r)
+        node = np.where(split_r, r, s)
+        ok = areas[node] > min_area
+        over, split_r, node = over[ok], split_r[ok], node[ok]
+        if not len(over):
+            break
+        over, split_r, node, stopped = _within_budget(hierarchy, links, value, over, split_r,
+                                                      node, max_elements, max_links)
+        if not len(over):
+            break
+        old = len(hierarchy.corners)
+        hierarchy = _split(hierarchy, node)
+        radiosity = _inherit(hierarchy, radiosity, old)
+        ranges = None if ranges is None else _inherit(hierarchy, ranges, old)
+        kids = hierarchy.children[node]                                     # (b, 4)
+        link, slot = np.nonzero(kids >= 0)
+        child = kids[link, slot]
+        new_r = np.where(split_r[link], child, links.receiver[over][link])
+        new_s = np.where(split_r[link], links.source[over][link], child)
+        keep = np.ones(len(links), bool)
+        keep[over] = False
+        fresh = estimate(hierarchy, node_patches(hierarchy), new_r, new_s, vis)
+        links = Links.join([links.select(keep), fresh])
+        if receive == "leaves":
+            links = _receive_at_leaves(hierarchy, links, vis)
+        rounds += 1
+        refined += len(over)
+        if stopped != "converged":
+            break
+    return Refined(hierarchy, links, radiosity, rounds, refined, stopped)
+
+
+def _receive_at_leaves(hierarchy: Hierarchy, links: Links, vis) -> Links:
+    """The links with every receiver that has children replaced by its children, down to
+    the leaves."""
+    nodes = node_patches(hierarchy)
+    while True:
+        inner = hierarchy.children[links.receiver, 0] >= 0
+        if not inner.any():
+            return links
+        moved = np.flatnonzero(inner)
+        kids = hierarchy.children[links.receiver[moved]]
+        link, slot = np.nonzero(kids >= 0)
+        fresh = estimate(hierarchy, nodes, kids[link, slot], links.source[moved][link], vis)
+        links = Links.join([links.select(~inner), fresh])
+
+
+def _within_budget(hierarchy, links, value, over, split_r, node, max_elements, max_links):
+    """The links to refine this round that keep leaves and links within their budgets
+    (those most over first), and "converged" or the budget that cut them short."""
+    leaf = hierarchy.children[node, 0] < 0
+    order = np.argsort(-value[over], kind="stable")
+    over, split_r, node, leaf = over[order], split_r[order], node[order], leaf[order]
+    # a new split adds up to three leaves (six on a sheet, whose twin splits too)
+    sheet = hierarchy.patches.twin[hierarchy.patch[node]] >= 0
+    first = np.zeros(len(node), bool)
+    first[np.unique(node, return_index=True)[1]] = True
+    new_leaves = np.cumsum(np.where(leaf & first, np.where(sheet, 6, 3), 0))
+    kids = np.where(leaf, 4, (hierarchy.children[node] >= 0).sum(axis=1))   # at most
+    new_links = np.cumsum(kids - 1)
+    fits = (len(hierarchy.leaves) + new_leaves <= max_elements) & \
+        (len(links) + new_links <= max_links)
+    if fits.all():
+        return over, split_r, node, "converged"
+    stopped = "max_elements" if len(hierarchy.leaves) + new_leaves[-1] > max_elements \
+        else "max_links"
+    count = int(np.argmin(fits))          # the first that does not fit (fits only falls)
+    return over[:count], split_r[:count], node[:count], stopped
+
+
+def _split(hierarchy: Hierarchy, node) -> Hierarchy:
+    """The hierarchy with the leaves among ``node`` split (long thin quads halved across
+    their long axis)."""
+    leaves = np.unique(node[hierarchy.children[node, 0] < 0])
+    if not len(leaves):
+        return hierarchy
+    lengths = hierarchy.axis_lengths()[leaves]
+    thin = lengths.max(axis=1) > THIN * lengths.min(axis=1)
+    quad = hierarchy.corners[leaves, 3] >= 0
+    axes = np.where(thin & quad, np.argmax(lengths, axis=1), -1)
+    return hierarchy.subdivide(leaves, axes)
+
+
+def _inherit(hierarchy: Hierarchy, values, old: int):
+    """Per-node ``values`` of the first ``old`` nodes, extended to the new ones (each its
+    parent's: one split per round, so every parent is an old node)."""
+    return np.concatenate([values, values[hierarchy.parent[old:]]])
