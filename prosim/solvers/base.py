@@ -12,6 +12,7 @@ convergence would need rather than stopping silently.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from typing import ClassVar
@@ -76,7 +77,13 @@ class Problem:
 
     def spectral_bound(self) -> float:
         """The spectral radius of K, or an upper bound on it: the largest row sum, and where
-        that reaches 1 (loose factors, transmission) the Perron root by power iteration."""
+        that reaches 1 (loose factors, transmission) the Perron root by power iteration.
+        Computed once per problem (an O(n^2) pass or more; choose, steps_needed and run
+        each ask for it)."""
+        return self._spectral_bound
+
+    @functools.cached_property      # the record is frozen; cached_property writes __dict__
+    def _spectral_bound(self) -> float:
         rows = self.reflectance * self.matrix.sum(axis=1)[:, None]
         if self.back is not None:
             rows = rows + self.transmittance * self.back.sum(axis=1)[:, None]
