@@ -27,13 +27,13 @@ def sample_points(patches: Patches, rows: np.ndarray, order: int):
     x, w = (x + 1) / 2, w / 2
     u, v = (a.ravel() for a in np.meshgrid(x, x, indexing="ij"))
     wuv = np.outer(w, w).ravel()
-    points, jac = _map_square(patches, rows, np.broadcast_to(u, (len(rows), len(u))),
-                              np.broadcast_to(v, (len(rows), len(v))))
+    points, jac = map_square(patches, rows, np.broadcast_to(u, (len(rows), len(u))),
+                             np.broadcast_to(v, (len(rows), len(v))))
     weights = wuv[None, :] * jac
     return points, weights / weights.sum(axis=1, keepdims=True)
 
 
-def _map_square(patches: Patches, rows, u, v):
+def map_square(patches: Patches, rows, u, v):
     """Points (b, p, 3) for parameters (u, v) in the unit square on each patch, and the area
     Jacobian (b, p): bilinear on quads, the square collapsed onto the triangle otherwise."""
     poly = patches.polygons(rows)
@@ -106,6 +106,6 @@ def stratified_points(patches: Patches, index: np.ndarray, jitter: np.ndarray) -
     # uniform by area: the triangle's collapse needs sqrt(u) to be area-preserving; a
     # quad's bilinear map is not, and its points carry their Jacobian as a weight
     quad = patches.is_quad[index][:, None]
-    points, jac = _map_square(patches, index, np.where(quad, u, np.sqrt(u)), v)
+    points, jac = map_square(patches, index, np.where(quad, u, np.sqrt(u)), v)
     weights = np.where(quad, jac, 1.0)
     return points, weights / weights.sum(axis=1, keepdims=True)

@@ -47,6 +47,9 @@ from ..errors import SolverError
 from ..formfactors.visibility import Visibility
 from ..patches.hierarchy import Hierarchy
 from ..records import Patches, Solution
+from .cluster_links import ClusterLinks, Ends, open_near
+from .cluster_links import estimate as estimate_clusters
+from .clusters import Clusters
 from .links import Links, estimate, initial_pairs, node_patches
 from .pushpull import gather_push_pull, leaf_ranges
 from .refine import ORACLES, RECEIVERS, refine
@@ -61,6 +64,7 @@ KNOBS = {
     "passes": Knob(1, 20, integer=True, why="refinements at most"),
     "tol": Knob(1e-14, 1.0, why="a relative change of power"),
     "max_steps": Knob(1, 10 ** 6, integer=True, why="Jacobi sweeps at most"),
+    "clusters": Knob(flag=True),
 }
 
 
@@ -77,11 +81,17 @@ class HierarchicalSolution:
         Each input patch's area mean, comparable with :func:`prosim.solve`'s.
     hierarchy : Hierarchy
     links : Links
+        Between nodes of the quadtrees.
     node_radiosity : (N, 3) float
         Every node's radiosity (the area mean of its leaves').
     figures : dict
-        nodes, leaves, links, rays, seconds, passes, steps, stopped (why refinement
-        stopped: "converged", "max_elements" or "max_links").
+        nodes, leaves, links (of both kinds), cluster_links, clusters, rays, seconds,
+        passes, steps, stopped (why refinement stopped: "converged", "max_elements" or
+        "max_links").
+    clusters : Clusters or None
+        The volume hierarchy over the patches (None with ``clusters=False``).
+    cluster_links : ClusterLinks or None
+        Links with a cluster at one end or both.
     """
 
     solution: Solution
@@ -90,12 +100,14 @@ class HierarchicalSolution:
     links: Links
     node_radiosity: np.ndarray
     figures: dict
+    clusters: Clusters | None = None
+    cluster_links: ClusterLinks | None = None
 
 
 def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
           max_elements: int = 100_000, max_links: int = 5_000_000, oracle: str = "error",
           receive: str = "nodes", passes: int = 3, tol: float = 1e-6,
-          max_steps: int = 10_000) -> HierarchicalSolution:
+          max_steps: int = 10_000, clusters: bool = True) -> HierarchicalSolution:
     """Hierarchical radiosity of ``patches`` (see the module docstring for the knobs)."""
     start = time.perf_counter()
     if not isinstance(patches, Patches):
@@ -105,7 +117,7 @@ def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
         min_area = 1e-4 * total_area
     knobs = {"eps": eps, "min_area": min_area, "max_elements": max_elements,
              "max_links": max_links, "oracle": oracle, "receive": receive, "passes": passes,
-             "tol": tol, "max_steps": max_steps}
+             "tol": tol, "max_steps": max_steps, "clusters": clusters}
     check_knobs("hierarchical", knobs, KNOBS, SolverError)
     if np.any(patches.transmittance > 0):
         names = sorted({patches.materials[k].name for k in
@@ -119,7 +131,16 @@ def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
     vis = Visibility.of(patches)
     rays_before = vis.rays
     hierarchy = Hierarchy.of(patches)
-    links = estimate(hierarchy, node_patches(hierarchy), *initial_pairs(patches), vis)
+    if clusters:
+        tree = Clusters.of(patches)
+        root = np.array([~0])
+        ends = Ends.of(tree, hierarchy)
+        node_pairs, cluster_pairs = open_near(ends, root, root)
+        links = estimate(hierarchy, node_patches(hierarchy), *node_pairs, vis)
+        clinks = estimate_clusters(ends, *cluster_pairs, vis)
+    else:
+        tree, clinks = None, ClusterLinks.empty()
+        links = estimate(hierarchy, node_patches(hierarchy), *initial_pairs(patches), vis)
     power = float((patches.areas[:, None] * patches.emission).sum(axis=0).max())
     threshold = eps * power if power > 0 else np.inf
     node_b = patches.emission.copy()                      # the first pass: the emitters' light
@@ -129,16 +150,18 @@ def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
     history = []
     for _ in range(passes):
         refined = refine(hierarchy, links, node_b, threshold, min_area, max_elements,
-                         max_links, oracle, receive, ranges)
+                         max_links, oracle, receive, ranges, tree, clinks)
         grown = len(refined.hierarchy.corners) > len(hierarchy.corners)
         if leaf_b is not None and grown:            # start from the last pass, pushed down
             leaf_b = refined.node_radiosity[refined.hierarchy.leaves]
         hierarchy, links, stopped = refined.hierarchy, refined.links, refined.stopped
+        clinks = refined.cluster_links
         rounds += refined.rounds
         if done and not refined.refined:
             break
         leaf_areas = hierarchy.areas()[hierarchy.leaves]
-        gathered = gather_push_pull(hierarchy, links, leaf_areas, tol, max_steps, leaf_b)
+        gathered = gather_push_pull(hierarchy, links, leaf_areas, tol, max_steps, leaf_b,
+                                    clinks, Ends.of(tree, hierarchy) if clusters else None)
         node_b, leaf_b = gathered.node_radiosity, gathered.leaf_radiosity
         ranges = leaf_ranges(hierarchy, leaf_b)
         steps += gathered.steps
@@ -149,14 +172,16 @@ def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
     elements = hierarchy.elements()
     seconds = time.perf_counter() - start
     figures = {"nodes": len(hierarchy.corners), "leaves": len(hierarchy.leaves),
-               "links": len(links), "rays": vis.rays - rays_before, "seconds": seconds,
-               "passes": done, "rounds": rounds, "steps": steps, "stopped": stopped}
+               "links": len(links) + len(clinks), "cluster_links": len(clinks),
+               "clusters": 0 if tree is None else len(tree), "rays": vis.rays - rays_before,
+               "seconds": seconds, "passes": done, "rounds": rounds, "steps": steps,
+               "stopped": stopped}
     solution = Solution(gathered.leaf_radiosity, elements.areas, "hierarchical", knobs, steps,
                         gathered.converged, seconds,
                         {"residual": np.concatenate(history)}, patches=elements,
                         irradiance=gathered.leaf_irradiance)
     return HierarchicalSolution(solution, gathered.node_radiosity[:patches.n], hierarchy,
-                                links, gathered.node_radiosity, figures)
+                                links, gathered.node_radiosity, figures, tree, clinks)
 
 
 __all__ = ["HierarchicalSolution", "Links", "solve", "KNOBS"]

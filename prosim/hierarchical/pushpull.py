@@ -3,7 +3,8 @@
 One Jacobi sweep, all three bands at once:
 
 1. *gather*: every node r collects ``G_r = sum over its links F_rs V_rs B_s`` (one sparse
-   (N, N) product over the links);
+   (N, N) product over the links between nodes, and two thin ones, (N, k) after (k, N),
+   over the k links with clusters: :func:`prosim.hierarchical.cluster_links.operators`);
 2. *push*: a leaf's irradiance is what it and all its ancestors gathered,
    ``H_leaf = sum over a in ancestors(leaf) G_a`` (a sparse (m, N) product), and its
    radiosity ``B_leaf = E_leaf + rho_leaf H_leaf``;
@@ -22,6 +23,7 @@ import numpy as np
 from scipy import sparse
 
 from ..patches.hierarchy import Hierarchy
+from .cluster_links import ClusterLinks, Ends, operators
 from .links import Links
 
 
@@ -70,7 +72,8 @@ def pull_matrix(push: sparse.csr_matrix, leaf_areas) -> sparse.csr_matrix:
 
 
 def gather_push_pull(hierarchy: Hierarchy, links: Links, leaf_areas, tol: float,
-                     max_steps: int, start=None) -> Gathered:
+                     max_steps: int, start=None, cluster_links: ClusterLinks | None = None,
+                     ends: Ends | None = None) -> Gathered:
     """Jacobi sweeps of gather, push and pull to ``tol`` (see the module docstring).
 
     Parameters
@@ -82,6 +85,9 @@ def gather_push_pull(hierarchy: Hierarchy, links: Links, leaf_areas, tol: float,
     max_steps : int
     start : (m, 3) float, optional
         Leaf radiosities to start from (default: the emission).
+    cluster_links : ClusterLinks, optional
+    ends : Ends, optional
+        Of this hierarchy, needed with ``cluster_links``.
     """
     p = hierarchy.patches
     leaves = hierarchy.leaves
@@ -92,11 +98,16 @@ def gather_push_pull(hierarchy: Hierarchy, links: Links, leaf_areas, tol: float,
     pull = pull_matrix(push, leaf_areas)
     transfer = sparse.csr_matrix((links.transfer, (links.receiver, links.source)),
                                  shape=(n_nodes, n_nodes))
+    if cluster_links is not None and len(cluster_links):
+        emit, gather = operators(cluster_links, ends)
+        exchange = lambda b: transfer @ b + gather @ (emit @ b)      # noqa: E731
+    else:
+        exchange = transfer.__matmul__
     areas = np.asarray(leaf_areas)[:, None]
     power = np.maximum((areas * emission).sum(axis=0), 1e-300)
     b = emission.copy() if start is None else np.array(start, dtype=float)
     node_b = pull @ b
-    irradiance = push @ (transfer @ node_b)
+    irradiance = push @ exchange(node_b)
     residual = []
     steps, converged = 0, False
     while True:
@@ -105,7 +116,7 @@ def gather_push_pull(hierarchy: Hierarchy, links: Links, leaf_areas, tol: float,
         residual.append(change)
         b = new
         node_b = pull @ b
-        irradiance = push @ (transfer @ node_b)
+        irradiance = push @ exchange(node_b)
         if change <= tol:
             converged = True
             break

@@ -39,6 +39,9 @@ import numpy as np
 
 from ..formfactors.visibility import Visibility
 from ..patches.hierarchy import Hierarchy
+from .cluster_links import ClusterLinks, Ends, children, open_near, operators
+from .cluster_links import estimate as estimate_clusters
+from .clusters import LEAF_SIZE, Clusters
 from .links import Links, estimate, node_patches
 
 ORACLES = ("bf", "error")
@@ -62,6 +65,7 @@ class Refined:
     stopped : str
         Why refinement stopped: "converged" (no link over the threshold, or none that can
         split), "max_elements" or "max_links".
+    cluster_links : ClusterLinks
     """
 
     hierarchy: Hierarchy
@@ -70,6 +74,7 @@ class Refined:
     rounds: int
     refined: int
     stopped: str
+    cluster_links: ClusterLinks
 
 
 def oracle(kind: str, links: Links, areas, radiosity, ranges=None) -> np.ndarray:
@@ -95,10 +100,25 @@ def oracle(kind: str, links: Links, areas, radiosity, ranges=None) -> np.ndarray
     return value
 
 
+def cluster_oracle(kind: str, links: ClusterLinks, ends: Ends, radiosity) -> np.ndarray:
+    """(k,) float: each cluster link's oracle. ``"bf"``: the light it carries; ``"error"``:
+    that light times ``min(1, ((r_R + r_S) / d)^2 + [V < 1])``, the relative error of the
+    centres standing for every member pair (second order in size over distance), or the
+    whole light where a shadow crosses the link."""
+    emit, gather = operators(links, ends)
+    light = (gather.T @ ends.area) * (emit @ radiosity).max(axis=1)
+    if kind == "bf":
+        return light
+    size = (ends.radii(links.receiver) + ends.radii(links.source)) / links.distance
+    return light * np.minimum(1.0, size ** 2 + (links.visibility < 1))
+
+
 def refine(hierarchy: Hierarchy, links: Links, node_radiosity, threshold: float,
            min_area: float, max_elements: int, max_links: int, kind: str = "bf",
-           receive: str = "nodes", ranges=None) -> Refined:
-    """Refine ``links`` until no oracle exceeds ``threshold`` (see the module docstring).
+           receive: str = "nodes", ranges=None, clusters: Clusters | None = None,
+           cluster_links: ClusterLinks | None = None) -> Refined:
+    """Refine ``links`` and ``cluster_links`` until no oracle exceeds ``threshold`` (see the
+    module docstring).
 
     Parameters
     ----------
@@ -113,14 +133,20 @@ def refine(hierarchy: Hierarchy, links: Links, node_radiosity, threshold: float,
     max_elements, max_links : int
     kind : "bf" or "error"
     receive : "nodes" or "leaves"
-        Where links end (see the module docstring); ``max_links`` is checked before links
-        are moved down to leaves.
+        Where links between nodes end (see the module docstring); ``max_links`` is checked
+        before links are moved down to leaves.
     ranges : (N,) float, optional
         Per node, the range of its leaves' radiosities (for the ``"error"`` oracle).
+    clusters : Clusters, optional
+        Needed with ``cluster_links``.
+    cluster_links : ClusterLinks, optional
+        A cluster link over the threshold opens its larger end (its halves, its patches,
+        or a node's children), the other kept.
     """
     vis = Visibility.of(hierarchy.patches)
     radiosity = np.asarray(node_radiosity, dtype=float)
     ranges = None if ranges is None else np.asarray(ranges, dtype=float)
+    clinks = ClusterLinks.empty() if cluster_links is None else cluster_links
     rounds = refined = 0
     stopped = "converged"
     while True:
@@ -136,32 +162,70 @@ def refine(hierarchy: Hierarchy, links: Links, node_radiosity, threshold: float,
         node = np.where(split_r, r, s)
         ok = areas[node] > min_area
         over, split_r, node = over[ok], split_r[ok], node[ok]
-        if not len(over):
+        c_over, open_r, c_end, c_value = _cluster_candidates(
+            kind, clinks, clusters, hierarchy, radiosity, areas, threshold, min_area)
+        if not len(over) and not len(c_over):
             break
-        over, split_r, node, stopped = _within_budget(hierarchy, links, value, over, split_r,
-                                                      node, max_elements, max_links)
-        if not len(over):
+        take, stopped = _within_budget(
+            hierarchy, len(links) + len(clinks), np.r_[value[over], c_value],
+            np.r_[node, np.where(c_end >= 0, c_end, -1)], max_elements, max_links)
+        if not len(take):
             break
+        mine, theirs = take[take < len(over)], take[take >= len(over)] - len(over)
+        over, split_r, node = over[mine], split_r[mine], node[mine]
+        c_over, open_r, c_end = c_over[theirs], open_r[theirs], c_end[theirs]
         old = len(hierarchy.corners)
-        hierarchy = _split(hierarchy, node)
+        hierarchy = _split(hierarchy, np.r_[node, c_end[c_end >= 0]])
         radiosity = _inherit(hierarchy, radiosity, old)
         ranges = None if ranges is None else _inherit(hierarchy, ranges, old)
+        nodes = node_patches(hierarchy)
         kids = hierarchy.children[node]                                     # (b, 4)
         link, slot = np.nonzero(kids >= 0)
         child = kids[link, slot]
-        new_r = np.where(split_r[link], child, links.receiver[over][link])
-        new_s = np.where(split_r[link], links.source[over][link], child)
+        new_r = [np.where(split_r[link], child, links.receiver[over][link])]
+        new_s = [np.where(split_r[link], links.source[over][link], child)]
         keep = np.ones(len(links), bool)
         keep[over] = False
-        fresh = estimate(hierarchy, node_patches(hierarchy), new_r, new_s, vis)
+        fresh_clusters = ClusterLinks.empty()
+        if len(c_over):
+            ends = Ends.of(clusters, hierarchy)
+            r, s = clinks.receiver[c_over], clinks.source[c_over]
+            w, kid = children(ends, c_end)
+            (pair_r, pair_s), far = open_near(ends, np.where(open_r[w], kid, r[w]),
+                                              np.where(open_r[w], s[w], kid))
+            new_r.append(pair_r)
+            new_s.append(pair_s)
+            fresh_clusters = estimate_clusters(ends, *far, vis)
+            c_keep = np.ones(len(clinks), bool)
+            c_keep[c_over] = False
+            clinks = ClusterLinks.join([clinks.select(c_keep), fresh_clusters])
+        fresh = estimate(hierarchy, nodes, np.concatenate(new_r), np.concatenate(new_s), vis)
         links = Links.join([links.select(keep), fresh])
         if receive == "leaves":
             links = _receive_at_leaves(hierarchy, links, vis)
         rounds += 1
-        refined += len(over)
+        refined += len(over) + len(c_over)
         if stopped != "converged":
             break
-    return Refined(hierarchy, links, radiosity, rounds, refined, stopped)
+    return Refined(hierarchy, links, radiosity, rounds, refined, stopped, clinks)
+
+
+def _cluster_candidates(kind, clinks, clusters, hierarchy, radiosity, areas, threshold,
+                        min_area):
+    """The cluster links over the threshold: (index, open the receiver?, the end to open,
+    oracle value). The larger end (by radius) opens, unless it is a node too small to
+    split; then the other, a cluster, does."""
+    if not len(clinks):
+        return np.zeros(0, int), np.zeros(0, bool), np.zeros(0, int), np.zeros(0)
+    ends = Ends.of(clusters, hierarchy)
+    value = cluster_oracle(kind, clinks, ends, radiosity)
+    over = np.flatnonzero(value > threshold)
+    r, s = clinks.receiver[over], clinks.source[over]
+    open_r = ends.radii(r) >= ends.radii(s)
+    end = np.where(open_r, r, s)
+    small = (end >= 0) & (areas[np.maximum(end, 0)] <= min_area)
+    open_r = np.where(small, ~open_r, open_r)
+    return over, open_r, np.where(open_r, r, s), value[over]
 
 
 def _receive_at_leaves(hierarchy: Hierarchy, links: Links, vis) -> Links:
@@ -179,27 +243,32 @@ def _receive_at_leaves(hierarchy: Hierarchy, links: Links, vis) -> Links:
         links = Links.join([links.select(~inner), fresh])
 
 
-def _within_budget(hierarchy, links, value, over, split_r, node, max_elements, max_links):
-    """The links to refine this round that keep leaves and links within their budgets
-    (those most over first), and "converged" or the budget that cut them short."""
-    leaf = hierarchy.children[node, 0] < 0
-    order = np.argsort(-value[over], kind="stable")
-    over, split_r, node, leaf = over[order], split_r[order], node[order], leaf[order]
+def _within_budget(hierarchy, n_links, value, node, max_elements, max_links):
+    """Which candidates to refine this round (indices into ``value``, those most over
+    first) so that leaves and links stay within their budgets, and "converged" or the
+    budget that cut them short. ``node`` is the node each splits, -1 where a cluster
+    opens (no new leaves; about LEAF_SIZE - 1 new links)."""
+    order = np.argsort(-value, kind="stable")
+    node = node[order]
+    is_node = node >= 0
+    safe = np.maximum(node, 0)
+    leaf = is_node & (hierarchy.children[safe, 0] < 0)
     # a new split adds up to three leaves (six on a sheet, whose twin splits too)
-    sheet = hierarchy.patches.twin[hierarchy.patch[node]] >= 0
+    sheet = hierarchy.patches.twin[hierarchy.patch[safe]] >= 0
     first = np.zeros(len(node), bool)
     first[np.unique(node, return_index=True)[1]] = True
     new_leaves = np.cumsum(np.where(leaf & first, np.where(sheet, 6, 3), 0))
-    kids = np.where(leaf, 4, (hierarchy.children[node] >= 0).sum(axis=1))   # at most
+    kids = np.where(is_node, np.where(leaf, 4, (hierarchy.children[safe] >= 0).sum(axis=1)),
+                    LEAF_SIZE)
     new_links = np.cumsum(kids - 1)
     fits = (len(hierarchy.leaves) + new_leaves <= max_elements) & \
-        (len(links) + new_links <= max_links)
+        (n_links + new_links <= max_links)
     if fits.all():
-        return over, split_r, node, "converged"
+        return order, "converged"
     stopped = "max_elements" if len(hierarchy.leaves) + new_leaves[-1] > max_elements \
         else "max_links"
     count = int(np.argmin(fits))          # the first that does not fit (fits only falls)
-    return over[:count], split_r[:count], node[:count], stopped
+    return order[:count], stopped
 
 
 def _split(hierarchy: Hierarchy, node) -> Hierarchy:
