@@ -104,7 +104,7 @@ def cmd_formfactors(args):
 
 
 def cmd_run(args):
-    for option in ("patch_size", "adaptive", "budget", "accuracy"):
+    for option in ("patch_size", "adaptive", "budget", "accuracy", "hierarchical"):
         _finite("--" + option.replace("_", "-"), getattr(args, option))
     if (args.budget is not None or args.accuracy is not None) and (args.method or args.knob):
         raise ProsimError("--budget and --accuracy choose the method and its knobs: give them "
@@ -115,7 +115,8 @@ def cmd_run(args):
     run(args.scene, args.out, method=args.method or "hemicube", solver=args.solver,
         patch_size=args.patch_size, params=_params(args.param), knobs=_params(args.knob, "-k"),
         force=args.force, adaptive=args.adaptive, budget=args.budget, accuracy=args.accuracy,
-        criterion=args.criterion or "max", max_steps=args.max_steps)
+        criterion=args.criterion or "max", max_steps=args.max_steps,
+        hierarchical=args.hierarchical)
 
 
 def cmd_compare(args):
@@ -192,6 +193,10 @@ def main(argv=None):
                    metavar="THRESHOLD", help="substructure and refine where the light changes "
                    "by more than THRESHOLD of white (default 0.1 for --criterion max, 1e-3 "
                    "for rms)")
+    r.add_argument("--hierarchical", type=float, nargs="?", const=True, default=None,
+                   metavar="EPS", help="hierarchical radiosity with clustering: links between "
+                   "nodes and clusters instead of a matrix, refined while a link carries more "
+                   "than EPS of the emitted power (default: prosim.hierarchical's)")
     r.add_argument("--criterion", choices=["max", "rms"], default=None,
                    help="with --adaptive: keep the worst change between neighbouring "
                    "elements under THRESHOLD (max, the default), or each element's share of "
@@ -244,8 +249,9 @@ def main(argv=None):
                        "them, into bench.json and plots)")
     b.add_argument("what", nargs="?", default="all",
                    choices=["all", "scenes", "formfactors", "solvers", "adaptive", "scaling",
-                            "peers"], help="one bench, or all of them (the default): then "
-                   "also OUT/bench.json with the machine's details, and plots")
+                            "peers", "hierarchical"],
+                   help="one bench, or all of them (the default): then also OUT/bench.json "
+                   "with the machine's details, and plots")
     b.add_argument("--quick", action="store_true", help="smaller cases, fewer repeats")
     b.add_argument("--out", default="prosim-bench", help="folder for bench.json and the plots")
     b.add_argument("--force", action="store_true", help="overwrite an earlier bench.json")

@@ -3,7 +3,9 @@
 load -> mesh -> form factors -> solve -> render, each stage timed and its memory peak taken,
 with a progress display for the long ones. With ``adaptive`` (a threshold), form factors and
 solve make one stage, :func:`prosim.adaptive.refine`: the patches shoot, elements split where
-the light changes, and the pictures show the elements. The folder gets:
+the light changes, and the pictures show the elements. With ``hierarchical`` (an eps), they
+are :func:`prosim.hierarchical.solve`: links between nodes and clusters instead of a
+matrix, and the pictures show its leaves. The folder gets:
 
 - ``solution.npz``: the radiosities with their patches (``Solution.load`` reads it back, and
   any number of new views can be drawn from it without solving again);
@@ -28,6 +30,8 @@ from .bounds import Knob, check_knobs
 from .errors import MeshError, ProsimError, SolverError
 from .files import FolderClaim, checksum_table, temporary_name, write_text
 from .formfactors import form_factors, get_method
+from .hierarchical import KNOBS as HIERARCHICAL_KNOBS
+from .hierarchical import solve as solve_hierarchical
 from .memory import measured
 from .patches import make_patches
 from .render import render
@@ -44,7 +48,8 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         patch_size: float | None = None, params=None, knobs=None, force: bool = False,
         progress: bool = True, size=(800, 600), adaptive: float | bool | None = None,
         budget: float | None = None, accuracy: float | None = None,
-        criterion: str = "max", max_steps: int = 10_000) -> dict:
+        criterion: str = "max", max_steps: int = 10_000,
+        hierarchical: float | bool | None = None) -> dict:
     """Run the pipeline on a scene and write the pictures and report into ``out``.
 
     Parameters
@@ -66,6 +71,9 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
     criterion : {"max", "rms"}
         What ``adaptive`` keeps down: the worst change between neighbours, or each
         element's share of the RMS error.
+    hierarchical : float or True, optional
+        Hierarchical radiosity with clustering to this eps, or to its default with True
+        (see :func:`prosim.hierarchical.solve`): no form factors, no ``solver``.
     max_steps : int
         Steps the solver may take (a solver that would need more says so before it starts;
         progressive, whose estimate is an upper bound, prints it and runs).
@@ -81,7 +89,7 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         ``solution``.
     """
     _check_names(method, knobs, solver, criterion, budget, accuracy, max_steps,   # before
-                 patch_size, adaptive)                                           # any work
+                 patch_size, adaptive, hierarchical)                             # any work
     out = Path(out) if out is not None else Path("prosim-out") / Path(str(scene_name)).stem
     with FolderClaim(out):
         earlier = [name for name in OUTPUTS if (out / name).exists()]
@@ -102,9 +110,9 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
                 interrupts.check()          # a Ctrl-C that a library swallowed stops here
                 return result
 
-            scene, patches, F, solution, refined, choice = _pipeline(
+            scene, patches, F, solution, refined, choice, links = _pipeline(
                 stage, scene_name, params, patch_size, method, knobs, solver, adaptive,
-                criterion, budget, accuracy, max_steps, progress)
+                criterion, budget, accuracy, max_steps, progress, hierarchical)
 
             def pictures():
                 solution.save(parts["solution.npz"])
@@ -116,7 +124,8 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
             stage("render", pictures)
             written = {name: parts[name] for name in OUTPUTS if name != "report.md"}
             write_text(parts["report.md"], _report(scene, patches, F, solution, stages,
-                                                   refined, choice, checksum_table(written)))
+                                                   refined, choice, checksum_table(written),
+                                                   links))
             for name in OUTPUTS:
                 os.replace(parts[name], out / name)
         finally:
@@ -136,10 +145,20 @@ RUN_NUMBERS = {"patch_size": Knob(1e-6, 1e6, why="a patch edge in scene units"),
 
 
 def _check_names(method, knobs, solver, criterion, budget, accuracy, max_steps, patch_size,
-                 adaptive) -> None:
+                 adaptive, hierarchical=None) -> None:
     """The names and knobs a run was given, checked (each an error listing the valid ones)
     before a scene is loaded or a folder made."""
-    if budget is None and accuracy is None:
+    if hierarchical is not None:
+        given = [name for name, value in (("adaptive", adaptive), ("budget", budget),
+                                          ("accuracy", accuracy)) if value is not None]
+        if given or solver != "auto" or knobs:
+            given += ["solver"] * (solver != "auto") + ["knobs"] * bool(knobs)
+            raise ProsimError(f"hierarchical radiosity makes its own links: give it without "
+                              f"{', '.join(given)}")
+        if hierarchical is not True:
+            check_knobs("run", {"eps": hierarchical}, {"eps": HIERARCHICAL_KNOBS["eps"]},
+                        ProsimError)
+    elif budget is None and accuracy is None:
         get_method(method, **dict(knobs or {}))
     if solver != "auto":
         get_solver(solver)
@@ -153,10 +172,16 @@ def _check_names(method, knobs, solver, criterion, budget, accuracy, max_steps, 
 
 
 def _pipeline(stage, scene_name, params, patch_size, method, knobs, solver, adaptive,
-              criterion, budget, accuracy, max_steps, progress):
-    """load -> mesh -> (choose) -> form factors -> solve, or refine: each a ``stage``."""
+              criterion, budget, accuracy, max_steps, progress, hierarchical=None):
+    """load -> mesh -> (choose) -> form factors -> solve, or refine, or hierarchical: each
+    a ``stage``."""
     scene = stage("load", lambda: load_scene(scene_name, **dict(params or {})))
     patches = stage("mesh", lambda: make_patches(scene, max_edge=patch_size))
+    if hierarchical is not None:
+        eps = {} if hierarchical is True else {"eps": hierarchical}
+        result = stage("hierarchical", lambda: solve_hierarchical(
+            patches, max_steps=max_steps, progress=progress, **eps))
+        return scene, patches, None, result.solution, None, None, result
     choice = None
     if budget is not None or accuracy is not None:
         choice = choose(patches.n, budget=budget, accuracy=accuracy)
@@ -175,11 +200,11 @@ def _pipeline(stage, scene_name, params, patch_size, method, knobs, solver, adap
             threshold=None if adaptive is True else adaptive, solver=solver,
             progress=progress, criterion=criterion))
         F, solution = refined.result.patch_factors, refined.result.element_solution
-    return scene, patches, F, solution, refined, choice
+    return scene, patches, F, solution, refined, choice, None
 
 
 def _report(scene, patches, F, solution, stages, refined=None, choice=None,
-            files="") -> str:
+            files="", links=None) -> str:
     mib = lambda b: "-" if b is None else f"{b / 2 ** 20:.0f}"
     rows = "\n".join(f"| {name} | {seconds:.2f} | {mib(memory)} |"
                      for name, (seconds, memory) in stages.items())
@@ -192,14 +217,23 @@ def _report(scene, patches, F, solution, stages, refined=None, choice=None,
         mesh = (f"{patches.n} patches shoot, {solution.patches.n} elements receive "
                 f"(adaptive, criterion {refined.criterion}, threshold {refined.threshold:g}; "
                 f"elements per round: {counts})")
+    if links is None:
+        factors = (f"form factors `{F.method}` {dict(F.parameters)}{chosen_by}; row sums\n"
+                   f"  {F.row_sums().min():.4f} .. {F.row_sums().max():.4f}")
+    else:
+        f = links.figures
+        mesh = (f"{patches.n} patches, {f['leaves']} leaves (hierarchical radiosity, eps "
+                f"{solution.parameters['eps']:g}; {f['clusters']} clusters)")
+        factors = (f"{f['links']} links ({f['cluster_links']} with clusters), "
+                   f"{f['rays']} shadow rays, {f['passes']} passes, refinement "
+                   f"{f['stopped']}")
     return f"""# {scene.name}: radiosity
 
 ![Gouraud shading, the scene's camera](gouraud.png)
 
 ![The patches, flat: one radiosity each](flat_wireframe.png)
 
-- {mesh}; form factors `{F.method}` {dict(F.parameters)}{chosen_by}; row sums
-  {F.row_sums().min():.4f} .. {F.row_sums().max():.4f}
+- {mesh}; {factors}
 - solver `{solution.solver}`{f' (auto: {chosen})' if chosen else ''}: {solution.steps} steps,
   residual {solution.history['residual'][-1]:.1e}, {'converged' if solution.converged else 'NOT converged'}
 - power leaving all surfaces (r, g, b): {', '.join(f'{p:.4g}' for p in power)}

@@ -1,16 +1,29 @@
-"""Hierarchical radiosity (Hanrahan, Salzman & Aupperle 1991) over the patches' quadtrees.
+"""Hierarchical radiosity with clustering (Hanrahan, Salzman & Aupperle 1991; Smits, Arvo &
+Greenberg 1994) over the patches' quadtrees and a volume hierarchy of clusters above them.
 
-Part 1 of issue 26, without clustering: every patch is the root of a quadtree
-(:class:`prosim.patches.Hierarchy`); light is exchanged along *links* between nodes at the
-level their oracle asks for (:mod:`.refine`), each link's form factor exact for the
-unoccluded pair and its visibility a share of shadow rays (:mod:`.links`); the radiosities
-come from Jacobi sweeps of gather and push-pull (:mod:`.pushpull`). Refinement is done
-first at the emitters' light, then again with the reflected light (multigridding), up to
-``passes`` times.
+Every patch is the root of a quadtree (:class:`prosim.patches.Hierarchy`), and the patches
+are grouped into clusters by a bounding-volume hierarchy (:mod:`.clusters`). Light is
+exchanged along *links* at the level their oracle asks for (:mod:`.refine`):
 
-The first links join every pair of patches that see each other: n^2 pairs, the cost
-clustering (Smits, Arvo & Greenberg 1994; Sillion 1995) will remove. Transmission is not
-done yet: transmitting patches are refused.
+* between nodes of the quadtrees, each link's form factor exact for the unoccluded pair
+  and its visibility a share of shadow rays (:mod:`.links`);
+* with a cluster at one end or both, by the members' orientations and places, scaled to a
+  rule of the kernel between the ends' sample points (:mod:`.cluster_links`).
+
+The first link is the whole scene with itself; pairs too near for a cluster link are
+opened at once, down to exact links between patches, so the start costs about n log n
+links, not n^2 (``clusters=False`` starts from every pair of patches instead, as part 1
+did). The radiosities come from Jacobi sweeps of gather and push-pull (:mod:`.pushpull`).
+Refinement is done first at the emitters' light, then again with the reflected light
+(multigridding), up to ``passes`` times. Transmission is not done yet: transmitting
+patches are refused.
+
+What is exact and what is not: links between nodes are exact for the unoccluded pair, so
+without clusters, with ``receive="leaves"``, the furnace holds at every leaf for any eps;
+links with clusters are within about 10 % each (0.05 % in the mean), and a leaf that
+takes its ancestor's links takes their area-mean factor, so with the defaults the furnace
+and the energy balance hold in the mean and to the refinement's error at each leaf
+(figures in tests/hierarchical/).
 
 Parameters
 ----------
@@ -34,10 +47,15 @@ passes : int, default 3
     Refinements at most (the first at the emitters' light, the others at the solution's).
 tol, max_steps
     For the sweeps, as :func:`prosim.solve`.
+clusters : bool, default True
+    Start from the root cluster (True) or from every pair of patches (False).
+progress : bool, default False
+    Print a line per pass (leaves, links, seconds).
 """
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -107,7 +125,8 @@ class HierarchicalSolution:
 def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
           max_elements: int = 100_000, max_links: int = 5_000_000, oracle: str = "error",
           receive: str = "nodes", passes: int = 3, tol: float = 1e-6,
-          max_steps: int = 10_000, clusters: bool = True) -> HierarchicalSolution:
+          max_steps: int = 10_000, clusters: bool = True,
+          progress: bool = False) -> HierarchicalSolution:
     """Hierarchical radiosity of ``patches`` (see the module docstring for the knobs)."""
     start = time.perf_counter()
     if not isinstance(patches, Patches):
@@ -147,7 +166,7 @@ def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
     ranges = None
     leaf_b = None
     steps, done, stopped, rounds = 0, 0, "converged", 0
-    history = []
+    history, clock = [], []
     for _ in range(passes):
         refined = refine(hierarchy, links, node_b, threshold, min_area, max_elements,
                          max_links, oracle, receive, ranges, tree, clinks)
@@ -166,9 +185,20 @@ def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
         ranges = leaf_ranges(hierarchy, leaf_b)
         steps += gathered.steps
         history.append(gathered.residual)
+        clock.append(gathered.clock - start)
         done += 1
+        if progress:
+            print(f"hierarchical pass {done}: {len(hierarchy.leaves)} leaves, "
+                  f"{len(links) + len(clinks)} links ({len(clinks)} with clusters), "
+                  f"{gathered.steps} sweeps, {time.perf_counter() - start:.1f} s", flush=True)
         if stopped != "converged":
             break
+    if stopped != "converged":
+        warnings.warn(f"hierarchical: refinement stopped at {stopped} (max_elements "
+                      f"{max_elements}, max_links {max_links}; {len(hierarchy.leaves)} leaves, "
+                      f"{len(links) + len(clinks)} links) before every link was under eps "
+                      f"{eps:g}; the solution is that of the links kept. Raise {stopped} or "
+                      "eps", ResourceWarning, stacklevel=2)
     elements = hierarchy.elements()
     seconds = time.perf_counter() - start
     figures = {"nodes": len(hierarchy.corners), "leaves": len(hierarchy.leaves),
@@ -178,7 +208,8 @@ def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
                "stopped": stopped}
     solution = Solution(gathered.leaf_radiosity, elements.areas, "hierarchical", knobs, steps,
                         gathered.converged, seconds,
-                        {"residual": np.concatenate(history)}, patches=elements,
+                        {"residual": np.concatenate(history),
+                         "seconds": np.concatenate(clock)}, patches=elements,
                         irradiance=gathered.leaf_irradiance)
     return HierarchicalSolution(solution, gathered.node_radiosity[:patches.n], hierarchy,
                                 links, gathered.node_radiosity, figures, tree, clinks)

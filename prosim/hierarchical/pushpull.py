@@ -17,6 +17,7 @@ rounding), so the pull conserves power exactly.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +40,8 @@ class Gathered:
     steps : int
     converged : bool
     residual : (steps + 1,) float
+    clock : (steps + 1,) float
+        ``time.perf_counter()`` at each residual.
     """
 
     leaf_radiosity: np.ndarray
@@ -47,6 +50,7 @@ class Gathered:
     steps: int
     converged: bool
     residual: np.ndarray
+    clock: np.ndarray
 
 
 def push_matrix(hierarchy: Hierarchy) -> sparse.csr_matrix:
@@ -108,12 +112,13 @@ def gather_push_pull(hierarchy: Hierarchy, links: Links, leaf_areas, tol: float,
     b = emission.copy() if start is None else np.array(start, dtype=float)
     node_b = pull @ b
     irradiance = push @ exchange(node_b)
-    residual = []
+    residual, clock = [], []
     steps, converged = 0, False
     while True:
         new = emission + rho * irradiance
         change = float(np.max((areas * np.abs(new - b)).sum(axis=0) / power))
         residual.append(change)
+        clock.append(time.perf_counter())
         b = new
         node_b = pull @ b
         irradiance = push @ exchange(node_b)
@@ -123,7 +128,8 @@ def gather_push_pull(hierarchy: Hierarchy, links: Links, leaf_areas, tol: float,
         if steps >= max_steps:
             break
         steps += 1
-    return Gathered(b, irradiance, node_b, steps, converged, np.array(residual))
+    return Gathered(b, irradiance, node_b, steps, converged, np.array(residual),
+                    np.array(clock))
 
 
 def leaf_ranges(hierarchy: Hierarchy, leaf_radiosity) -> np.ndarray:

@@ -161,13 +161,15 @@ def test_the_solution_lies_on_the_leaves():
 
 
 def test_max_elements_stops_refinement_and_says_so():
-    result = solve(lit_cube(2), eps=1e-6, max_elements=60)
+    with pytest.warns(ResourceWarning, match=r"max_elements.*60.*Raise max_elements or eps"):
+        result = solve(lit_cube(2), eps=1e-6, max_elements=60)
     assert result.figures["leaves"] <= 60
     assert result.figures["stopped"] == "max_elements"
 
 
 def test_max_links_stops_refinement_and_says_so():
-    result = solve(lit_cube(2), eps=1e-6, max_links=700)
+    with pytest.warns(ResourceWarning, match=r"max_links.*700"):
+        result = solve(lit_cube(2), eps=1e-6, max_links=700)
     assert 480 <= result.figures["links"] <= 700
     assert result.figures["stopped"] == "max_links"
 
