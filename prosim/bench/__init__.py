@@ -14,6 +14,8 @@ from ..report import to_json
 from ..scene.loader import available_scenes, load_scene
 from .adaptive import bench_adaptive, refuse_earlier_pictures
 from .formfactors import bench_formfactors
+from .hierarchical import bench_hierarchical
+from .hierarchical import refuse_earlier_pictures as refuse_earlier_hierarchical
 from .peers import bench_peers
 from .plots import plot_all
 from .scaling import bench_scaling
@@ -60,7 +62,8 @@ def bench_scenes(quick=False) -> list[dict]:
 def benches() -> dict:
     """name -> bench function (each prints its figures and returns them)."""
     return {"scenes": bench_scenes, "formfactors": bench_formfactors, "solvers": bench_solvers,
-            "adaptive": bench_adaptive, "scaling": bench_scaling, "peers": bench_peers}
+            "adaptive": bench_adaptive, "scaling": bench_scaling, "peers": bench_peers,
+            "hierarchical": bench_hierarchical}
 
 
 def machine() -> dict:
@@ -122,11 +125,14 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     table = benches()
     out = Path(out)
     # the benches that write files write them under ``out``
-    writes = {"adaptive": lambda quick: bench_adaptive(quick, out / "adaptive", force=force)}
+    writes = {"adaptive": lambda quick: bench_adaptive(quick, out / "adaptive", force=force),
+              "hierarchical": lambda quick: bench_hierarchical(quick, out / "hierarchical",
+                                                               force=force)}
     if what != "all":
         return writes.get(what, table[what])(quick=quick)
     refuse_overwrite(out / "bench.json", force, "an earlier bench", "give another --out")
     refuse_earlier_pictures(out / "adaptive", force=force, quick=quick)
+    refuse_earlier_hierarchical(out / "hierarchical", force=force, quick=quick)
     record = {"machine": machine(), "quick": bool(quick or quick_mode()),
               "benches": {}}
     for name, bench in table.items():

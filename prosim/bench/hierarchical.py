@@ -1,0 +1,328 @@
+"""``prosim bench hierarchical``: hierarchical radiosity against uniform and adaptive meshes.
+
+Per scene, the coarse patches (:func:`prosim.patches.make_patches` at the case's patch
+size) are the input of every run; what changes is how the light between them is resolved:
+
+* a *reference*: every patch split until no edge is longer than ``fine``, solved by
+  substructuring (:func:`prosim.adaptive.substructure`, hemicube 32; quick: 16), as
+  ``prosim bench adaptive`` does;
+* *hierarchical*: :func:`prosim.hierarchical.solve` at falling ``eps`` (a link is refined
+  while its oracle is over eps times the emitted power), its nodes no smaller than
+  ``min_area`` = (2 ``fine``)^2, so that its leaves nest in the reference's elements and
+  are no finer than the finest uniform mesh;
+* *uniform* meshes at h = 4 ``fine`` and 2 ``fine`` (substructuring);
+* *adaptive* ``rms`` meshes (:func:`prosim.adaptive.refine`, ``criterion="rms"``,
+  ``min_edge`` = 2 ``fine``): today's best adaptive series, for the comparison at equal
+  error.
+
+Errors are :func:`prosim.adaptive.mesh_error` at the reference's element centres, as in
+``prosim bench adaptive``: RMS (area-weighted) and max of the luminance difference over the
+mean luminance of the surfaces that do not emit, luminance clipped at the picture's white;
+``flat`` holds each leaf's radiosity constant over it, ``gouraud`` interpolates it from its
+vertices. A run whose leaves do not nest in the reference (``locate`` refuses) has its
+errors printed as ``n/a`` with the reason. Time and the memory peak are those of the whole
+solve (:func:`prosim.memory.measured`: the rise of this process's peak, in MiB): for
+hierarchical, links, visibility rays, refinement passes and sweeps; for the others, the
+factors, the solves and every adaptive round.
+
+How converged the reference is: if the uniform meshes' errors fall as h^p, the reference's
+own error is about e(2 fine) / (2^p - 1); the observed p and that estimate are printed.
+The reference is a hemicube solution: a hierarchical run is measured against it, so its
+error cannot fall far below the reference's own, whatever eps.
+
+Then, per scene, the fastest hierarchical run within 2 % flat RMS, against the adaptive
+``rms`` run of nearest flat RMS (its seconds and leaves over the adaptive run's).
+
+Last, cost against size on ``room``: hierarchical at falling eps with the solver's default
+``min_area`` and up to 2 000 000 leaves; leaves, links, seconds, memory peak, and what the
+dense form-factor matrix of as many elements would take (8 n^2 bytes); then the exponents
+of links and seconds against leaves (least squares, log-log, over the runs of at least
+1000 leaves). Hierarchical radiosity is meant to have links and time grow about linearly
+with the leaves, where the dense matrix grows as their square.
+
+A picture per scene of the most accurate hierarchical run's leaves (flat shading, with the
+wireframe) is written into ``out``.
+"""
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..adaptive import mesh_error, refine, substructure
+from ..errors import MeshError
+from ..files import refuse_overwrite
+from ..formfactors import get_method
+from ..hierarchical import solve as hierarchical_solve
+from ..memory import measured
+from ..patches import make_patches
+from ..patches.hierarchy import Hierarchy
+from ..photometry import KEY, auto_exposure
+from ..quick import quick as quick_mode
+from ..render import render
+from ..scene.loader import load_scene
+
+# scene: (patch size of the coarse mesh, reference element size); quick: a coarser reference
+CASES = {"room": (1.25, 0.0625), "angled_boxes": (1.0, 0.0625), "cornell_box": (0.15, 0.01)}
+QUICK_CASES = {"room": (1.25, 0.5), "angled_boxes": (1.0, 0.25)}
+EPS = (1e-3, 1e-4, 3e-5, 1e-5, 3e-6)
+QUICK_EPS = (1e-3, 1e-4)
+RMS_THRESHOLDS = (1.4e-3, 7e-4)             # adaptive rms: the series to compare with
+QUICK_RMS_THRESHOLDS = (2e-3,)
+SCALING_CASE = ("room", 1.25)               # scene, patch size
+SCALING_EPS = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
+QUICK_SCALING_EPS = (1e-2, 1e-3)
+SCALING_MAX_ELEMENTS = 2_000_000
+SCALING_MAX_LINKS = 20_000_000
+FIT_FROM = 1000                             # leaves: the runs the exponents are fitted over
+TARGET = 0.02                               # flat RMS: the accuracy the summary line asks for
+ERRORS = ("flat rms", "flat max", "gouraud rms")
+
+
+def bench_hierarchical(quick=False, out="prosim-bench/hierarchical", cases=None,
+                       eps_values=None, force: bool = False, thresholds=None,
+                       scaling_eps=None, scaling_case=None) -> list[dict]:
+    """Prints the tables and writes a picture per scene into ``out``; returns a dict per run.
+
+    Parameters
+    ----------
+    quick : bool
+        Smaller cases, fewer runs and hemicube 16 (also under ``PROSIM_QUICK=1``).
+    out : str or Path
+        Where the pictures go; earlier pictures there are refused (before any work) unless
+        ``force``.
+    cases : dict, optional
+        {scene: (patch size, reference element size)}; default :data:`CASES` (quick:
+        :data:`QUICK_CASES`).
+    eps_values : sequence of float, optional
+        The hierarchical runs per scene; default :data:`EPS` (quick: :data:`QUICK_EPS`).
+    force : bool
+        Overwrite earlier pictures.
+    thresholds : sequence of float, optional
+        The adaptive ``rms`` runs per scene; default :data:`RMS_THRESHOLDS` (quick:
+        :data:`QUICK_RMS_THRESHOLDS`); ``()``: none.
+    scaling_eps : sequence of float, optional
+        The runs of the cost-against-size table; default :data:`SCALING_EPS` (quick:
+        :data:`QUICK_SCALING_EPS`); ``()`` skips it.
+    scaling_case : (str, float), optional
+        Its scene and patch size; default :data:`SCALING_CASE`.
+
+    Returns
+    -------
+    list of dict
+        One per run: ``section`` ("accuracy", "summary" or "scaling"), ``scene``, ``mesh``
+        and the figures printed (errors None, with ``error unavailable`` saying why, where
+        the run's leaves do not nest in the reference).
+    """
+    quick = quick or quick_mode()
+    method = get_method("hemicube", resolution=16 if quick else 32)
+    out = Path(out)
+    if cases is None:
+        cases = QUICK_CASES if quick else CASES
+    if eps_values is None:
+        eps_values = QUICK_EPS if quick else EPS
+    if thresholds is None:
+        thresholds = QUICK_RMS_THRESHOLDS if quick else RMS_THRESHOLDS
+    if scaling_eps is None:
+        scaling_eps = QUICK_SCALING_EPS if quick else SCALING_EPS
+    scaling_case = SCALING_CASE if scaling_case is None else scaling_case
+    refuse_earlier_pictures(out, cases, force)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"prosim bench hierarchical: hemicube {method.resolution}, {os.cpu_count()} cores; "
+          f"pictures in {out}/", flush=True)
+    records = []
+    loaded = {}
+
+    def coarse_patches(scene_name, base):
+        if (scene_name, base) not in loaded:
+            loaded[scene_name, base] = make_patches(load_scene(scene_name), max_edge=base)
+        return loaded[scene_name, base]
+
+    for scene_name, (base, fine) in cases.items():
+        records += _accuracy(scene_name, base, fine, coarse_patches(scene_name, base), method,
+                             eps_values, thresholds, out)
+    if len(scaling_eps):
+        scene_name, base = scaling_case
+        records += _scaling(scene_name, coarse_patches(scene_name, base), scaling_eps)
+    return records
+
+
+def _mib(nbytes):
+    return math.nan if nbytes is None else nbytes / 2 ** 20
+
+
+def _cell(value, width, digits):
+    return f"{'n/a':>{width}s}" if value is None else f"{value:{width}.{digits}f}"
+
+
+def _accuracy(scene_name, base, fine, patches, method, eps_values, thresholds, out):
+    """The accuracy table of one scene, its summary line and its picture."""
+    root = Hierarchy.of(patches)
+    print(f"\n{scene_name}: {patches.n} patches of edge <= {base:g}; reference: elements of "
+          f"edge <= {fine:g} ...", flush=True)
+    reference_tree = root.until(fine)
+    reference, seconds, memory = measured(
+        lambda: substructure(reference_tree, method, progress=True).element_solution.radiosity)
+    print(f"{scene_name}: reference {len(reference_tree.leaves)} elements, {seconds:.1f} s, "
+          f"memory peak {_mib(memory):.0f} MiB; hierarchical min_area (2 fine)^2 = "
+          f"{(2 * fine) ** 2:g}", flush=True)
+    white = KEY / auto_exposure(reference_tree.elements(), reference)
+    records = [{"section": "accuracy", "scene": scene_name, "mesh": "reference",
+                "leaves": len(reference_tree.leaves), "seconds": seconds,
+                "memory peak MiB": _mib(memory)}]
+
+    def errors(tree, radiosity):
+        """(flat RMS, flat max, Gouraud RMS), or Nones and why"""
+        try:
+            flat = mesh_error(tree, radiosity, reference_tree, reference, "flat", white)
+            gouraud = mesh_error(tree, radiosity, reference_tree, reference, "gouraud", white)
+        except MeshError as exc:
+            return (None, None, None), str(exc)
+        return (*flat, gouraud[0]), None
+
+    print(f"{'mesh':24s} {'leaves':>8s} {'links':>9s} {'cl links':>8s} {'seconds':>8s} "
+          f"{'MiB':>7s} {'flat rms':>9s} {'max':>7s} {'gouraud rms':>11s}  stopped", flush=True)
+
+    def line(label, parameter, tree, radiosity, seconds, memory, links=None, clinks=None,
+             extra=""):
+        found, why = errors(tree, radiosity)
+        record = {"section": "accuracy", "scene": scene_name, "mesh": label,
+                  "parameter": parameter, "leaves": len(tree.leaves), "links": links,
+                  "cluster links": clinks, "seconds": seconds, "memory peak MiB": _mib(memory),
+                  **dict(zip(ERRORS, found))}
+        if why is not None:
+            record["error unavailable"] = why
+            extra += f"  (errors n/a: {why})"
+        records.append(record)
+        print(f"{label:24s} {len(tree.leaves):8d} "
+              f"{'-' if links is None else links:>9} {'-' if clinks is None else clinks:>8} "
+              f"{seconds:8.2f} {_mib(memory):7.0f} {_cell(found[0], 9, 4)} "
+              f"{_cell(found[1], 7, 3)} {_cell(found[2], 11, 4)}{extra}", flush=True)
+        return record
+
+    uniform = []
+    for h in (4 * fine, 2 * fine):
+        tree = root.until(h)
+        solved, seconds, memory = measured(lambda: substructure(tree, method).element_solution)
+        uniform.append(line(f"uniform h={h:g}", h, tree, solved.radiosity, seconds, memory))
+    adaptive = []
+    for threshold in thresholds:
+        refined, seconds, memory = measured(lambda: refine(
+            patches, method, threshold=threshold, max_depth=64, min_edge=2 * fine,
+            criterion="rms"))
+        adaptive.append(line(f"adaptive rms t={threshold:g}", threshold, refined.hierarchy,
+                             refined.result.element_solution.radiosity, seconds, memory,
+                             extra=f"  ({len(refined.rounds)} rounds)"))
+    runs = []
+    for eps in eps_values:
+        solved, seconds, memory = measured(lambda: hierarchical_solve(
+            patches, eps=eps, min_area=(2 * fine) ** 2))
+        figures = solved.figures
+        runs.append((line(f"hierarchical eps={eps:g}", eps, solved.hierarchy,
+                          solved.solution.radiosity, seconds, memory, figures["links"],
+                          figures["cluster_links"], f"  {figures['stopped']}"), solved))
+
+    flat = [u["flat rms"] for u in uniform]
+    if None not in flat and flat[0] > flat[1] > 0:
+        order = math.log2(flat[0] / flat[1])
+        print(f"reference: observed order p = {order:.2f} (flat RMS, uniform h={4 * fine:g} "
+              f"and {2 * fine:g}); its own flat RMS error is about "
+              f"{flat[1] / (2 ** order - 1):.4f}", flush=True)
+    else:
+        print(f"reference: no observed order (flat RMS {flat} does not fall from "
+              f"h={4 * fine:g} to {2 * fine:g})", flush=True)
+    records.append(_summary(scene_name, [run for run, _ in runs], adaptive))
+    measured_runs = [(run, solved) for run, solved in runs if run["flat rms"] is not None]
+    if measured_runs:
+        best, solved = min(measured_runs, key=lambda pair: pair[0]["flat rms"])
+        path = _picture(out, scene_name)
+        render(solved.solution, filename=path, shading="flat", wireframe=True, size=(800, 600))
+        print(f"  {path}: {best['mesh']}, {best['leaves']} leaves, flat rms "
+              f"{best['flat rms']:.4f}", flush=True)
+    else:
+        print(f"  no picture: no hierarchical run of {scene_name} could be measured", flush=True)
+    return records
+
+
+def _summary(scene_name, runs, adaptive) -> dict:
+    """The fastest hierarchical run within :data:`TARGET` flat RMS, against the adaptive
+    run of nearest flat RMS; printed, and returned as a record."""
+    record = {"section": "summary", "scene": scene_name, "mesh": None, "target": TARGET}
+    within = [run for run in runs if run["flat rms"] is not None and run["flat rms"] <= TARGET]
+    if not within:
+        print(f"{scene_name}: no hierarchical run reached {TARGET:.0%} flat RMS", flush=True)
+        return record
+    fastest = min(within, key=lambda run: run["seconds"])
+    record.update(mesh=fastest["mesh"], seconds=fastest["seconds"], leaves=fastest["leaves"],
+                  **{"flat rms": fastest["flat rms"]})
+    text = (f"{scene_name}: fastest within {TARGET:.0%} flat RMS: {fastest['mesh']}, "
+            f"{fastest['seconds']:.2f} s, {fastest['leaves']} leaves, flat rms "
+            f"{fastest['flat rms']:.4f}")
+    known = [a for a in adaptive if a["flat rms"] is not None and a["flat rms"] > 0]
+    if known and fastest["flat rms"] > 0:
+        nearest = min(known, key=lambda a: abs(math.log(a["flat rms"] / fastest["flat rms"])))
+        record.update({"adaptive": nearest["mesh"], "adaptive flat rms": nearest["flat rms"],
+                       "seconds ratio": fastest["seconds"] / nearest["seconds"],
+                       "leaves ratio": fastest["leaves"] / nearest["leaves"]})
+        text += (f"; against {nearest['mesh']} (flat rms {nearest['flat rms']:.4f}): "
+                 f"{record['seconds ratio']:.2f}x its seconds, "
+                 f"{record['leaves ratio']:.2f}x its leaves")
+    else:
+        text += "; no adaptive rms run to compare with"
+    print(text, flush=True)
+    return record
+
+
+def _scaling(scene_name, patches, eps_values) -> list[dict]:
+    """Cost against size: hierarchical at falling eps, default min_area; fitted exponents."""
+    print(f"\ncost against size: {scene_name}, {patches.n} patches, hierarchical with default "
+          f"min_area, up to {SCALING_MAX_ELEMENTS} leaves and {SCALING_MAX_LINKS} links",
+          flush=True)
+    print(f"{'eps':>8s} {'leaves':>9s} {'links':>10s} {'cl links':>9s} {'seconds':>8s} "
+          f"{'MiB':>7s} {'dense GiB':>10s}  stopped", flush=True)
+    records = []
+    for eps in eps_values:
+        solved, seconds, memory = measured(lambda: hierarchical_solve(
+            patches, eps=eps, max_elements=SCALING_MAX_ELEMENTS, max_links=SCALING_MAX_LINKS))
+        figures = solved.figures
+        leaves = figures["leaves"]
+        dense = 8 * leaves ** 2 / 2 ** 30
+        records.append({"section": "scaling", "scene": scene_name, "mesh": f"eps={eps:g}",
+                        "parameter": eps, "leaves": leaves, "links": figures["links"],
+                        "cluster links": figures["cluster_links"], "seconds": seconds,
+                        "memory peak MiB": _mib(memory), "dense matrix GiB": dense,
+                        "stopped": figures["stopped"]})
+        print(f"{eps:8.0e} {leaves:9d} {figures['links']:10d} {figures['cluster_links']:9d} "
+              f"{seconds:8.2f} {_mib(memory):7.0f} {dense:10.3f}  {figures['stopped']}",
+              flush=True)
+    fitted = [r for r in records if r["leaves"] >= FIT_FROM]
+    if len({r["leaves"] for r in fitted}) >= 2:
+        x = np.log([r["leaves"] for r in fitted])
+        links = np.polyfit(x, np.log([r["links"] for r in fitted]), 1)[0]
+        seconds = np.polyfit(x, np.log([r["seconds"] for r in fitted]), 1)[0]
+        print(f"exponents over the {len(fitted)} runs of >= {FIT_FROM} leaves: links ~ "
+              f"leaves^{links:.2f}, seconds ~ leaves^{seconds:.2f} (the dense matrix: "
+              f"leaves^2)", flush=True)
+        records.append({"section": "scaling", "scene": scene_name, "mesh": "fit",
+                        "runs": len(fitted), "links exponent": float(links),
+                        "seconds exponent": float(seconds)})
+    else:
+        print(f"exponents: fewer than two runs of >= {FIT_FROM} leaves (of different sizes) "
+              "to fit", flush=True)
+    return records
+
+
+def refuse_earlier_pictures(out, cases=None, force: bool = False, quick: bool = False) -> None:
+    """A ProsimError, before any work, if a picture the bench would write is in ``out`` and
+    ``force`` is not set."""
+    if cases is None:
+        cases = QUICK_CASES if quick or quick_mode() else CASES
+    for scene_name in cases:
+        refuse_overwrite(_picture(Path(out), scene_name), force, "an earlier bench's picture",
+                         "give another --out")
+
+
+def _picture(out: Path, scene_name: str) -> Path:
+    return out / f"{scene_name}_hierarchical_mesh.png"

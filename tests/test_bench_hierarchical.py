@@ -1,0 +1,46 @@
+"""The hierarchical bench on a tiny case: every run recorded and measured, its picture kept."""
+import math
+
+import pytest
+
+from prosim.errors import ProsimError
+
+
+def test_the_hierarchical_bench_measures_every_run_and_keeps_its_picture(tmp_path, capsys):
+    from prosim.bench.hierarchical import bench_hierarchical
+
+    case = {"cube_in_cube": (0.7, 0.175)}
+    records = bench_hierarchical(quick=True, out=tmp_path, cases=case, eps_values=(1e-2, 1e-3),
+                                 thresholds=(3e-3,), scaling_eps=(1e-2, 1e-3),
+                                 scaling_case=("cube_in_cube", 0.7))
+    accuracy = {r["mesh"]: r for r in records if r["section"] == "accuracy"}
+    assert set(accuracy) == {"reference", "uniform h=0.7", "uniform h=0.35",
+                             "adaptive rms t=0.003", "hierarchical eps=0.01",
+                             "hierarchical eps=0.001"}
+    for mesh, record in accuracy.items():
+        if mesh != "reference":
+            assert "error unavailable" not in record, record
+            for name in ("flat rms", "flat max", "gouraud rms"):
+                assert math.isfinite(record[name]) and record[name] >= 0, (mesh, name)
+            assert record["flat max"] >= record["flat rms"]
+            assert record["leaves"] <= accuracy["reference"]["leaves"]
+    coarse, fine = accuracy["hierarchical eps=0.01"], accuracy["hierarchical eps=0.001"]
+    assert fine["leaves"] >= coarse["leaves"] and fine["links"] >= coarse["links"]
+    assert coarse["links"] >= coarse["cluster links"] >= 0
+    scaling = [r for r in records if r["section"] == "scaling" and r["mesh"] != "fit"]
+    assert [r["parameter"] for r in scaling] == [1e-2, 1e-3]
+    assert scaling[1]["leaves"] >= scaling[0]["leaves"]
+    for r in scaling:
+        assert r["dense matrix GiB"] == pytest.approx(8 * r["leaves"] ** 2 / 2 ** 30)
+    assert [r["scene"] for r in records if r["section"] == "summary"] == ["cube_in_cube"]
+    printed = capsys.readouterr().out
+    assert "reference" in printed and "cost against size" in printed
+    picture = tmp_path / "cube_in_cube_hierarchical_mesh.png"
+    assert picture.stat().st_size > 0
+    # without force the picture is not overwritten, and that is found before any work
+    before = picture.read_bytes()
+    with pytest.raises(ProsimError, match=r"cube_in_cube_hierarchical_mesh.png exists \(an "
+                       r"earlier bench's picture\); give another --out, or --force"):
+        bench_hierarchical(quick=True, out=tmp_path, cases=case)
+    assert "prosim bench hierarchical" not in capsys.readouterr().out
+    assert picture.read_bytes() == before
