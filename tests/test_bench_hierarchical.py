@@ -12,11 +12,11 @@ def test_the_hierarchical_bench_measures_every_run_and_keeps_its_picture(tmp_pat
     case = {"cube_in_cube": (0.7, 0.175)}
     records = bench_hierarchical(quick=True, out=tmp_path, cases=case, eps_values=(1e-2, 1e-3),
                                  thresholds=(3e-3,), scaling_eps=(1e-2, 1e-3),
-                                 scaling_case=("cube_in_cube", 0.7))
+                                 scaling_case=("cube_in_cube", 0.7), leaves_eps=(1e-3,))
     accuracy = {r["mesh"]: r for r in records if r["section"] == "accuracy"}
     assert set(accuracy) == {"reference", "uniform h=0.7", "uniform h=0.35",
                              "adaptive rms t=0.003", "hierarchical eps=0.01",
-                             "hierarchical eps=0.001"}
+                             "hierarchical eps=0.001", "hier. leaves eps=0.001"}
     for mesh, record in accuracy.items():
         if mesh != "reference":
             assert "error unavailable" not in record, record
@@ -27,6 +27,8 @@ def test_the_hierarchical_bench_measures_every_run_and_keeps_its_picture(tmp_pat
     coarse, fine = accuracy["hierarchical eps=0.01"], accuracy["hierarchical eps=0.001"]
     assert fine["leaves"] >= coarse["leaves"] and fine["links"] >= coarse["links"]
     assert coarse["links"] >= coarse["cluster links"] >= 0
+    # links moved down to the leaves: at least as many as where they were received
+    assert accuracy["hier. leaves eps=0.001"]["links"] >= fine["links"]
     scaling = [r for r in records if r["section"] == "scaling" and r["mesh"] != "fit"]
     assert [r["parameter"] for r in scaling] == [1e-2, 1e-3]
     assert scaling[1]["leaves"] >= scaling[0]["leaves"]

@@ -55,7 +55,7 @@ class Substructured:
 def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: float = 1e-9,
                  factors: np.ndarray | None = None,
                  back_factors: np.ndarray | None = None,
-                 progress: bool = False) -> Substructured:
+                 progress: bool = False, exact_order: int = 0) -> Substructured:
     """Solve the patches with factors from the elements, then gather the elements.
 
     Parameters
@@ -69,11 +69,15 @@ def substructure(hierarchy: Hierarchy, method="hemicube", solver="auto", tol: fl
         :func:`element_back_factors`; T only matters where solid walls transmit).
     progress : bool
         Bars while the element factors are computed.
+    exact_order : int
+        The exact factors where in plain view at the elements' centres (0) or as area means
+        over a Gauss rule of this order (see :func:`prosim.formfactors.elements.
+        element_factors`).
     """
     method = get_method(method)
     patches, elements = hierarchy.patches, hierarchy.elements()
-    factors = element_factors(hierarchy, method, progress=progress) if factors is None else \
-        np.asarray(factors)
+    factors = element_factors(hierarchy, method, progress=progress, exact_order=exact_order) \
+        if factors is None else np.asarray(factors)
     solid = solid_transmitters(patches)
     if solid.any():
         back_factors = element_back_factors(hierarchy, method) if back_factors is None else \

@@ -5,7 +5,12 @@ size) are the input of every run; what changes is how the light between them is 
 
 * a *reference*: every patch split until no edge is longer than ``fine``, solved by
   substructuring (:func:`prosim.adaptive.substructure`, hemicube 32; quick: 16), as
-  ``prosim bench adaptive`` does;
+  ``prosim bench adaptive`` does, but with the exact factors where a patch is in plain
+  view taken as area means over each element (a 4 x 4 Gauss rule, ``exact_order``), not
+  at its centre: beside the lamps, which stand out of the ceilings, the factor is singular
+  and an element's centre value was a third of its mean (measured on ``angled_boxes``), so
+  a solver that gives area means (hierarchical radiosity does) was marked down where the
+  reference was wrong;
 * *hierarchical*: :func:`prosim.hierarchical.solve` at falling ``eps`` (a link is refined
   while its oracle is over eps times the emitted power), its nodes no smaller than
   ``min_area`` = (2 ``fine``)^2, so that its leaves nest in the reference's elements and
@@ -19,7 +24,10 @@ Errors are :func:`prosim.adaptive.mesh_error` at the reference's element centres
 ``prosim bench adaptive``: RMS (area-weighted) and max of the luminance difference over the
 mean luminance of the surfaces that do not emit, luminance clipped at the picture's white;
 ``flat`` holds each leaf's radiosity constant over it, ``gouraud`` interpolates it from its
-vertices. A run whose leaves do not nest in the reference (``locate`` refuses) has its
+vertices; ``unclipped`` is the flat RMS without the clip (what an area mean is best at:
+where light beside a lamp is far above white, a leaf's mean is over white where most of
+the reference's elements in it are not, and the clip counts that against it). A run whose
+leaves do not nest in the reference (``locate`` refuses) has its
 errors printed as ``n/a`` with the reason. Time and the memory peak are those of the whole
 solve (:func:`prosim.memory.measured`: the rise of this process's peak, in MiB): for
 hierarchical, links, visibility rays, refinement passes and sweeps; for the others, the
@@ -69,6 +77,8 @@ CASES = {"room": (1.25, 0.0625), "angled_boxes": (1.0, 0.0625), "cornell_box": (
 QUICK_CASES = {"room": (1.25, 0.5), "angled_boxes": (1.0, 0.25)}
 EPS = (1e-3, 1e-4, 3e-5, 1e-5, 3e-6)
 QUICK_EPS = (1e-3, 1e-4)
+LEAVES_EPS = (1e-3, 1e-4, 3e-5)             # receive="leaves": more links a leaf
+QUICK_LEAVES_EPS = (1e-3,)
 RMS_THRESHOLDS = (1.4e-3, 7e-4)             # adaptive rms: the series to compare with
 QUICK_RMS_THRESHOLDS = (2e-3,)
 SCALING_CASE = ("room", 1.25)               # scene, patch size
@@ -76,14 +86,15 @@ SCALING_EPS = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
 QUICK_SCALING_EPS = (1e-2, 1e-3)
 SCALING_MAX_ELEMENTS = 2_000_000
 SCALING_MAX_LINKS = 20_000_000
+REFERENCE_ORDER = 4                         # the reference's exact factors: area means
 FIT_FROM = 1000                             # leaves: the runs the exponents are fitted over
 TARGET = 0.02                               # flat RMS: the accuracy the summary line asks for
-ERRORS = ("flat rms", "flat max", "gouraud rms")
+ERRORS = ("flat rms", "flat max", "gouraud rms", "unclipped flat rms")
 
 
 def bench_hierarchical(quick=False, out="prosim-bench/hierarchical", cases=None,
                        eps_values=None, force: bool = False, thresholds=None,
-                       scaling_eps=None, scaling_case=None) -> list[dict]:
+                       scaling_eps=None, scaling_case=None, leaves_eps=None) -> list[dict]:
     """Prints the tables and writes a picture per scene into ``out``; returns a dict per run.
 
     Parameters
@@ -98,6 +109,10 @@ def bench_hierarchical(quick=False, out="prosim-bench/hierarchical", cases=None,
         :data:`QUICK_CASES`).
     eps_values : sequence of float, optional
         The hierarchical runs per scene; default :data:`EPS` (quick: :data:`QUICK_EPS`).
+    leaves_eps : sequence of float, optional
+        The runs with ``receive="leaves"`` (every link moved down to leaf receivers: exact
+        factors per leaf, more links); default :data:`LEAVES_EPS` (quick:
+        :data:`QUICK_LEAVES_EPS`); ``()``: none.
     force : bool
         Overwrite earlier pictures.
     thresholds : sequence of float, optional
@@ -123,6 +138,8 @@ def bench_hierarchical(quick=False, out="prosim-bench/hierarchical", cases=None,
         cases = QUICK_CASES if quick else CASES
     if eps_values is None:
         eps_values = QUICK_EPS if quick else EPS
+    if leaves_eps is None:
+        leaves_eps = QUICK_LEAVES_EPS if quick else LEAVES_EPS
     if thresholds is None:
         thresholds = QUICK_RMS_THRESHOLDS if quick else RMS_THRESHOLDS
     if scaling_eps is None:
@@ -142,7 +159,7 @@ def bench_hierarchical(quick=False, out="prosim-bench/hierarchical", cases=None,
 
     for scene_name, (base, fine) in cases.items():
         records += _accuracy(scene_name, base, fine, coarse_patches(scene_name, base), method,
-                             eps_values, thresholds, out)
+                             eps_values, thresholds, out, leaves_eps)
     if len(scaling_eps):
         scene_name, base = scaling_case
         records += _scaling(scene_name, coarse_patches(scene_name, base), scaling_eps)
@@ -157,14 +174,16 @@ def _cell(value, width, digits):
     return f"{'n/a':>{width}s}" if value is None else f"{value:{width}.{digits}f}"
 
 
-def _accuracy(scene_name, base, fine, patches, method, eps_values, thresholds, out):
+def _accuracy(scene_name, base, fine, patches, method, eps_values, thresholds, out,
+              leaves_eps=()):
     """The accuracy table of one scene, its summary line and its picture."""
     root = Hierarchy.of(patches)
     print(f"\n{scene_name}: {patches.n} patches of edge <= {base:g}; reference: elements of "
           f"edge <= {fine:g} ...", flush=True)
     reference_tree = root.until(fine)
-    reference, seconds, memory = measured(
-        lambda: substructure(reference_tree, method, progress=True).element_solution.radiosity)
+    reference, seconds, memory = measured(lambda: substructure(
+        reference_tree, method, progress=True,
+        exact_order=REFERENCE_ORDER).element_solution.radiosity)
     print(f"{scene_name}: reference {len(reference_tree.leaves)} elements, {seconds:.1f} s, "
           f"memory peak {_mib(memory):.0f} MiB; hierarchical min_area (2 fine)^2 = "
           f"{(2 * fine) ** 2:g}", flush=True)
@@ -174,16 +193,18 @@ def _accuracy(scene_name, base, fine, patches, method, eps_values, thresholds, o
                 "memory peak MiB": _mib(memory)}]
 
     def errors(tree, radiosity):
-        """(flat RMS, flat max, Gouraud RMS), or Nones and why"""
+        """(flat RMS, flat max, Gouraud RMS, unclipped flat RMS), or Nones and why"""
         try:
             flat = mesh_error(tree, radiosity, reference_tree, reference, "flat", white)
             gouraud = mesh_error(tree, radiosity, reference_tree, reference, "gouraud", white)
         except MeshError as exc:
-            return (None, None, None), str(exc)
-        return (*flat, gouraud[0]), None
+            return (None, None, None, None), str(exc)
+        unclipped = mesh_error(tree, radiosity, reference_tree, reference, "flat")
+        return (*flat, gouraud[0], unclipped[0]), None
 
     print(f"{'mesh':24s} {'leaves':>8s} {'links':>9s} {'cl links':>8s} {'seconds':>8s} "
-          f"{'MiB':>7s} {'flat rms':>9s} {'max':>7s} {'gouraud rms':>11s}  stopped", flush=True)
+          f"{'MiB':>7s} {'flat rms':>9s} {'max':>7s} {'gouraud rms':>11s} {'unclipped':>9s}"
+          "  stopped", flush=True)
 
     def line(label, parameter, tree, radiosity, seconds, memory, links=None, clinks=None,
              extra=""):
@@ -199,7 +220,8 @@ def _accuracy(scene_name, base, fine, patches, method, eps_values, thresholds, o
         print(f"{label:24s} {len(tree.leaves):8d} "
               f"{'-' if links is None else links:>9} {'-' if clinks is None else clinks:>8} "
               f"{seconds:8.2f} {_mib(memory):7.0f} {_cell(found[0], 9, 4)} "
-              f"{_cell(found[1], 7, 3)} {_cell(found[2], 11, 4)}{extra}", flush=True)
+              f"{_cell(found[1], 7, 3)} {_cell(found[2], 11, 4)} {_cell(found[3], 9, 4)}"
+              f"{extra}", flush=True)
         return record
 
     uniform = []
@@ -216,13 +238,15 @@ def _accuracy(scene_name, base, fine, patches, method, eps_values, thresholds, o
                              refined.result.element_solution.radiosity, seconds, memory,
                              extra=f"  ({len(refined.rounds)} rounds)"))
     runs = []
-    for eps in eps_values:
-        solved, seconds, memory = measured(lambda: hierarchical_solve(
-            patches, eps=eps, min_area=(2 * fine) ** 2))
-        figures = solved.figures
-        runs.append((line(f"hierarchical eps={eps:g}", eps, solved.hierarchy,
-                          solved.solution.radiosity, seconds, memory, figures["links"],
-                          figures["cluster_links"], f"  {figures['stopped']}"), solved))
+    for receive, values in (("nodes", eps_values), ("leaves", leaves_eps)):
+        for eps in values:
+            solved, seconds, memory = measured(lambda: hierarchical_solve(
+                patches, eps=eps, min_area=(2 * fine) ** 2, receive=receive))
+            figures = solved.figures
+            label = "hierarchical" if receive == "nodes" else "hier. leaves"
+            runs.append((line(f"{label} eps={eps:g}", eps, solved.hierarchy,
+                              solved.solution.radiosity, seconds, memory, figures["links"],
+                              figures["cluster_links"], f"  {figures['stopped']}"), solved))
 
     flat = [u["flat rms"] for u in uniform]
     if None not in flat and flat[0] > flat[1] > 0:

@@ -25,13 +25,15 @@ from . import get_method
 from .base import cached_on
 from .hybrid import visible_fraction
 from .polygons import point_to_polygon
+from .sampling import sample_points
 from .visibility import Visibility
 
 ROWS_PER_BLOCK = 64      # elements whose rows are computed at once (memory against overhead)
 
 
 def element_factors(hierarchy: Hierarchy, method, rows=None,
-                    exact_where_visible: bool = True, progress: bool = False) -> np.ndarray:
+                    exact_where_visible: bool = True, progress: bool = False,
+                    exact_order: int = 0) -> np.ndarray:
     """(m, n) F_ej from elements (``rows``: leaf positions, default all) to whole patches.
 
     Each element's row comes from ``method`` (a name or a method) over all the elements,
@@ -44,7 +46,10 @@ def element_factors(hierarchy: Hierarchy, method, rows=None,
     other entries are scaled to keep its sum. Without it, a hemicube's aliasing (a few per
     cent of F at resolution 32, a pattern that moves with each element's centre) would be
     most of what finer elements change: it is the noise the subdivision criterion would
-    chase. ``progress``: a bar for each pass.
+    chase. ``progress``: a bar for each pass. ``exact_order``: the exact factor at the
+    element's centre (0), or its area mean over a k x k Gauss rule of the element (k): where
+    the factor is singular (an element touching a lamp that stands out of the ceiling), the
+    centre's can be a third of the mean; references take the mean.
     """
     from tqdm import tqdm
 
@@ -58,7 +63,7 @@ def element_factors(hierarchy: Hierarchy, method, rows=None,
         for block in tqdm(blocks, desc="exact where in plain view", disable=not progress,
                           unit="block", leave=False):
             out[block] = _exact_where_visible(hierarchy.patches, elements, rows[block],
-                                              out[block])
+                                              out[block], exact_order)
     return out
 
 
@@ -116,8 +121,9 @@ def _circumradii(patches) -> np.ndarray:
     return np.where(patches.corners >= 0, far, 0.0).max(axis=1)
 
 
-def _exact_where_visible(patches, elements, block, rows):
-    """``rows`` (b, n) with the pairs that matter and are in plain view made exact."""
+def _exact_where_visible(patches, elements, block, rows, order=0):
+    """``rows`` (b, n) with the pairs that matter and are in plain view made exact (at the
+    centres, or area means over an ``order`` x ``order`` Gauss rule)."""
     b, n = rows.shape
     emits = patches.emission.max(axis=1) > 0
     # every emitter (a small one far off may fall between a hemicube's cells, or fill one)
@@ -142,6 +148,12 @@ def _exact_where_visible(patches, elements, block, rows):
     r, j, x, normal, exact = r[chosen], j[chosen], x[chosen], normal[chosen], exact[chosen]
     if not len(r):
         return rows
+    if order:
+        points, weights = sample_points(elements, np.asarray(block)[r], order)     # (k, q, 3)
+        q = points.shape[1]
+        exact = (point_to_polygon(points.reshape(-1, 3), np.repeat(normal, q, axis=0),
+                                  np.repeat(patches.polygons(j), q, axis=0)).reshape(-1, q)
+                 * weights).sum(axis=1)
     seen = visible_fraction(patches, x, normal, j, 1, 1.0)[:, 0]
     # an emitter partly hidden takes the exact factor times the share of it in view (Baum's
     # hybrid): a hemicube gives a small lamp's patch seen past an edge a whole cell or none

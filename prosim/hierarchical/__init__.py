@@ -20,10 +20,10 @@ patches are refused.
 
 What is exact and what is not: links between nodes are exact for the unoccluded pair, so
 without clusters, with ``receive="leaves"``, the furnace holds at every leaf for any eps;
-links with clusters are within about 10 % each (0.05 % in the mean), and a leaf that
-takes its ancestor's links takes their area-mean factor, so with the defaults the furnace
-and the energy balance hold in the mean and to the refinement's error at each leaf
-(figures in tests/hierarchical/).
+links with clusters are within about 10 % each (0.05 % in the mean), and a coarse
+source sends its leaves' mean radiosity with its own mean factor, so with the defaults
+the furnace and the energy balance hold to the refinement's error (within 1 % to 2 % in
+tests/hierarchical/, which give each figure).
 
 Parameters
 ----------
@@ -39,10 +39,16 @@ max_links : int, default 5 000 000
     Links at most.
 oracle : "bf" or "error", default "error"
     BF refinement, or its variant that bounds the factor's own error (see :mod:`.refine`).
-receive : "nodes" or "leaves", default "nodes"
+receive : "nodes" or "leaves", default "leaves"
     Links end at the node the oracle chose, their light pushed down (Hanrahan et al.), or
     are moved down to the leaves (each leaf then gathers with its own exact factors, and
-    the furnace holds at every leaf; more links). See :mod:`.refine`.
+    the furnace holds at every leaf; more links). See :mod:`.refine`. "leaves" is the
+    default because a leaf that takes its ancestor's mean factor is off where the factor
+    changes across the ancestor: measured on ``angled_boxes`` (reference of edge 0.125,
+    eps 1e-4) flat RMS 0.058 against 0.085 with "nodes", in 20 s against 9 s, better
+    than "nodes" at eps 1e-5 (0.052 in 36 s); on the window test's wall, steps of 0.13 %
+    against 2.5 %. The price: the energy balance, where "nodes" lets the errors of a
+    link's two ends cancel (0.3 % against 1.9 % on a 2 x 2 x 2 lit box at eps 1e-3).
 passes : int, default 3
     Refinements at most (the first at the emitters' light, the others at the solution's).
 tol, max_steps
@@ -124,7 +130,7 @@ class HierarchicalSolution:
 
 def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
           max_elements: int = 100_000, max_links: int = 5_000_000, oracle: str = "error",
-          receive: str = "nodes", passes: int = 3, tol: float = 1e-6,
+          receive: str = "leaves", passes: int = 3, tol: float = 1e-6,
           max_steps: int = 10_000, clusters: bool = True,
           progress: bool = False) -> HierarchicalSolution:
     """Hierarchical radiosity of ``patches`` (see the module docstring for the knobs)."""

@@ -221,6 +221,15 @@ def test_element_factors_are_exact_where_a_patch_is_in_plain_view():
     assert exact[above[0]] == pytest.approx(closed, rel=1e-9)
     assert abs(plain[above[0]] - closed) > 1e-4          # what the hemicube alone gives
     assert exact.sum() == pytest.approx(plain.sum(), rel=1e-12) == 1.0   # no light lost
+    # as an area mean over the element (a 4 x 4 Gauss rule): the element-to-patch factor,
+    # against the closed form of parallel rectangles, and the centre's is a point value
+    from prosim.formfactors.closed_forms import rectilinear_polygons
+    mean = element_factors(tree, method, rows=at, exact_order=4)[0]
+    closed_mean = rectilinear_polygons(elements.polygons(at)[0],
+                                       cube.polygons(above)[0]) / elements.areas[at[0]]
+    assert mean[above[0]] == pytest.approx(closed_mean, rel=1e-4)
+    assert abs(exact[above[0]] - closed_mean) > 1e-3 * closed_mean
+    assert mean.sum() == pytest.approx(1.0, rel=1e-12)
 
 
 def test_the_far_field_bound_holds_and_skipping_by_it_changes_no_factor():

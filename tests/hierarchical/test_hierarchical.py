@@ -83,7 +83,7 @@ def test_furnace_at_intermediate_eps_holds_in_the_mean():
     """Pushed-down coarse links (receive="nodes"): the leaves' area mean stays within 1 %
     of 2, though a leaf may be several per cent off (its ancestor's mean factor is not its
     own): no more than 30 % here (measured 0.4 % and 18 % at eps 1e-3)."""
-    result = solve(unit_cube(2, material=GLOW), eps=1e-3)
+    result = solve(unit_cube(2, material=GLOW), eps=1e-3, receive="nodes")
     s = result.solution
     assert result.figures["leaves"] > 96               # it did refine, unevenly
     mean = (s.areas[:, None] * s.radiosity).sum(axis=0) / s.areas.sum()
@@ -95,11 +95,14 @@ def test_energy_balance_on_a_closed_lit_box():
     """Emitted = absorbed: to the sweeps' tolerance (1e-6, so 1e-5) where no link is
     pushed down (eps 1: patch to patch; eps tiny: leaf to leaf), and within 1 % where
     coarse links are (a coarse source's light reaches its links' receivers with its own
-    mean factor, not each of its leaves'; measured 0.3 % at eps 1e-3, 1.2 % at 1e-2)."""
+    mean factor, not each of its leaves'; measured 0.3 % at eps 1e-3 with receive="nodes",
+    where the errors of the two ends of a link partly cancel, and 1.9 % with "leaves",
+    whose receivers are exact and sources not)."""
     p = lit_cube(2)
     assert np.abs(balance(solve(p, eps=1.0))).max() < 1e-5
     assert np.abs(balance(solve(p, eps=1e-12, min_area=0.1))).max() < 1e-5
-    assert np.abs(balance(solve(p, eps=1e-3))).max() < 1e-2
+    assert np.abs(balance(solve(p, eps=1e-3, receive="nodes"))).max() < 1e-2
+    assert np.abs(balance(solve(p, eps=1e-3, receive="leaves"))).max() < 3e-2
 
 
 def test_agrees_with_direct_on_the_uniform_mesh_as_eps_falls():
@@ -168,8 +171,10 @@ def test_max_elements_stops_refinement_and_says_so():
 
 
 def test_max_links_stops_refinement_and_says_so():
+    """max_links bounds the links the oracle keeps (with receive="leaves" they are then
+    moved down to the leaves, which makes more)."""
     with pytest.warns(ResourceWarning, match=r"max_links.*700"):
-        result = solve(lit_cube(2), eps=1e-6, max_links=700)
+        result = solve(lit_cube(2), eps=1e-6, max_links=700, receive="nodes")
     assert 480 <= result.figures["links"] <= 700
     assert result.figures["stopped"] == "max_links"
 
