@@ -39,16 +39,18 @@ max_links : int, default 5 000 000
     Links at most.
 oracle : "bf" or "error", default "error"
     BF refinement, or its variant that bounds the factor's own error (see :mod:`.refine`).
-receive : "nodes" or "leaves", default "leaves"
+receive : "nodes" or "leaves", default "nodes"
     Links end at the node the oracle chose, their light pushed down (Hanrahan et al.), or
     are moved down to the leaves (each leaf then gathers with its own exact factors, and
-    the furnace holds at every leaf; more links). See :mod:`.refine`. "leaves" is the
-    default because a leaf that takes its ancestor's mean factor is off where the factor
-    changes across the ancestor: measured on ``angled_boxes`` (reference of edge 0.125,
-    eps 1e-4) flat RMS 0.058 against 0.085 with "nodes", in 20 s against 9 s, better
-    than "nodes" at eps 1e-5 (0.052 in 36 s); on the window test's wall, steps of 0.13 %
-    against 2.5 %. The price: the energy balance, where "nodes" lets the errors of a
-    link's two ends cancel (0.3 % against 1.9 % on a 2 x 2 x 2 lit box at eps 1e-3).
+    the furnace holds at every leaf; more links). See :mod:`.refine`. Measured (``prosim
+    bench hierarchical``): a leaf that takes its ancestor's mean factor is off where the
+    factor changes across the ancestor, so "leaves" is more accurate per leaf (flat RMS
+    0.058 against 0.085 on ``angled_boxes`` at eps 1e-4; the window test's wall monotone
+    within 0.13 % against 2.5 %), but no more per second ("nodes" at eps 1e-5: 0.052 in
+    30 s, "leaves" at 1e-4: 0.058 in 20 s), and its links grow as leaves^1.6 on ``room``
+    (848 664 links for 6 395 leaves at eps 1e-4) where "nodes" grows about linearly;
+    "nodes" also keeps the energy balance better (the errors of a link's two ends
+    cancel: 0.3 % against 1.9 % on a 2 x 2 x 2 lit box at eps 1e-3). Hence "nodes".
 passes : int, default 3
     Refinements at most (the first at the emitters' light, the others at the solution's).
 tol, max_steps
@@ -130,7 +132,7 @@ class HierarchicalSolution:
 
 def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
           max_elements: int = 100_000, max_links: int = 5_000_000, oracle: str = "error",
-          receive: str = "leaves", passes: int = 3, tol: float = 1e-6,
+          receive: str = "nodes", passes: int = 3, tol: float = 1e-6,
           max_steps: int = 10_000, clusters: bool = True,
           progress: bool = False) -> HierarchicalSolution:
     """Hierarchical radiosity of ``patches`` (see the module docstring for the knobs)."""

@@ -1,7 +1,10 @@
 """The window test of issue 26: a box 2 cm deep standing out of a wall, emitting, lights
 the wall around it with no spikes. What the picture shows (Gouraud shading of the leaves'
 radiosity) is measured along a line on the wall from the window's edge to the next wall,
-at the window's mid-height: it falls, monotone within 1 % from one point to the next.
+at the window's mid-height: it falls, monotone within 1 % from one point to the next,
+with links received at the leaves (``receive="leaves"``). With the default,
+``receive="nodes"``, it does not: a leaf takes its ancestor's mean factor, and steps of
+2.5 % show near the far corner (measured; see prosim.hierarchical's ``receive``).
 
 Not measured here, and still there: the star-shaped spikes at the window's corners in
 the Gouraud picture, where the mesher fans long triangles out of the window's outline
@@ -67,10 +70,9 @@ def window_patches(tmp_path_factory):
 def test_the_wall_beside_a_thin_window_has_no_spikes(window_patches):
     """From the window's edge (x = 0.5) to 10 cm from the side wall: every step of 2 cm
     falls or rises by under 1 % (measured at quick settings: at most 0.13 % at eps 1e-3,
-    near the far corner; with receive="nodes", where leaves take their ancestors' mean
-    factors, 2.5 %), and the light falls by more than half over the first 40 cm (to 19 %:
+    near the far corner), and the light falls by more than half over the first 40 cm (to 19 %:
     the window does light it)."""
-    result = solve(window_patches, eps=1e-3)
+    result = solve(window_patches, eps=1e-3, receive="leaves")
     assert result.figures["leaves"] > window_patches.n           # refined near the window
     xs = np.linspace(0.52, 1.9, 70)
     light = along_the_wall(result.solution, xs)
@@ -83,7 +85,7 @@ def test_the_window_wall_agrees_with_exact_shadows_on_the_patches(window_patches
     """The same line against nishita (exact form factors with shadows) solved directly on
     the patches: within 10 % of each other beyond 10 cm from the window, where the
     patches resolve the light (measured 6.1 % at quick settings)."""
-    result = solve(window_patches, eps=1e-3)
+    result = solve(window_patches, eps=1e-3, receive="leaves")
     reference = prosim.solve(window_patches, prosim.form_factors(window_patches, "nishita"),
                              "direct")
     xs = np.linspace(0.62, 1.9, 40)
