@@ -149,7 +149,7 @@ def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
     if np.any(patches.transmittance > 0):
         names = sorted({patches.materials[k].name for k in
                         np.unique(patches.material[(patches.transmittance > 0).any(axis=1)])})
-        raise SolverError(f"hierarchical: materials {names} transmit light, and part 1 of "
+        raise SolverError(f"hierarchical: materials {names} transmit light, and "
                           "hierarchical radiosity does not do transmission yet; use "
                           "prosim.solve with a form-factor method")
     if max_elements < patches.n:

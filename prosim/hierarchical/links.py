@@ -162,9 +162,9 @@ def _visibility_and_spread(nodes: Patches, r, s, vis: Visibility):
 
 
 def initial_pairs(patches: Patches) -> tuple[np.ndarray, np.ndarray]:
-    """Every ordered pair of distinct patches, (n (n - 1),) int each: part 1 starts from
-    them all (clustering, which would start from far fewer, is still to come). Pairs that
-    cannot see each other are dropped by :func:`estimate`."""
+    """Every ordered pair of distinct patches, (n (n - 1),) int each: the start without
+    clusters (``clusters=False``; clusters start from far fewer). Pairs that cannot see
+    each other are dropped by :func:`estimate`."""
     n = patches.n
     i, j = np.divmod(np.arange(n * n), n)
     other = i != j

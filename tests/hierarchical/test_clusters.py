@@ -165,13 +165,13 @@ def test_emitters_reached_only_through_clusters():
 
 
 def test_a_patch_a_million_times_larger_than_another():
-    """A 1 x 1 mm patch in a 1 m box: the solve runs, the tiny patch's radiosity is that
-    of its neighbours' light (within 5 % of the wall it sits on; measured 2.1 %), and
-    energy balances (0.2 %)."""
+    """A 0.1 x 0.1 mm patch on a wall patch of 17 x 17 cm (2.8 million times its area) in a
+    1 m box: the solve runs, the tiny patch's radiosity is that of its neighbours' light
+    (within 5 % of the wall it sits on; measured 2.1 %), and energy balances (0.2 %)."""
     p = lit_cube(6)
     wall = np.flatnonzero(np.isclose(p.centroids[:, 0], 0.0))[0]
     c = p.centroids[wall]
-    s = 5e-4
+    s = 5e-5
     v0 = len(p.vertices)
     vertices = np.vstack([p.vertices, c + [[1e-6, -s, -s], [1e-6, s, -s], [1e-6, s, s],
                                            [1e-6, -s, s]]])
@@ -179,7 +179,7 @@ def test_a_patch_a_million_times_larger_than_another():
     from prosim.records import Patches
     tiny = Patches.from_corners(vertices, corners, np.r_[p.material, 0], p.materials)
     assert np.allclose(tiny.normals[-1], tiny.normals[wall])
-    assert tiny.areas[wall] / tiny.areas[-1] > 1e4
+    assert tiny.areas[wall] / tiny.areas[-1] > 1e6
     result = solve(tiny, eps=1e-3)
     b = result.patch_radiosity
     assert b[-1, 0] == pytest.approx(b[wall, 0], rel=5e-2)

@@ -1,4 +1,6 @@
-"""Hierarchical radiosity, part 1 of issue 26 (no clustering): physics and bad input.
+"""Hierarchical radiosity (issue 26) on the exact path: physics and bad input. The boxes
+here are small enough that every pair of clusters is near, so every link is between
+nodes (test_clusters.py tests the links with clusters).
 
 What holds exactly and what only to the discretisation: link factors are exact for the
 unoccluded pair, so every node's row of exact factors sums to 1 in a closed box, and the
@@ -194,7 +196,7 @@ def test_too_few_elements_for_the_patches_is_refused():
         solve(unit_cube(2, material=GLOW), max_elements=10)
 
 
-def test_transmission_is_refused_in_part_1():
+def test_transmission_is_refused_for_now():
     glass = Material("glass", reflectance=(0.1, 0.1, 0.1), transmittance=(0.5, 0.5, 0.5))
     p = lit_cube(2)
     p = dataclasses.replace(p, materials=(glass, LAMP))
