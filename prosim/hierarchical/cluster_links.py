@@ -32,6 +32,7 @@ Links whose ends are too close for this (their bounding spheres nearer than
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy import sparse
@@ -132,6 +133,12 @@ class Ends:
         return cls(clusters, hierarchy, (low + high) / 2,
                    np.linalg.norm(high - low, axis=1) / 2, area, centroid)
 
+    @cached_property
+    def nodes(self):
+        """The hierarchy's nodes as Patches (:func:`prosim.hierarchical.links.node_patches`),
+        made once: every batch of sample points reads them."""
+        return node_patches(self.hierarchy)
+
     def centers(self, ends) -> np.ndarray:
         ends = np.asarray(ends)
         return np.where((ends < 0)[:, None], self.clusters.center[np.maximum(~ends, 0)],
@@ -164,9 +171,8 @@ class Ends:
         normals[cluster] = self.clusters.normals[~ends[cluster]]
         node = np.flatnonzero(~cluster)
         if len(node):
-            nodes = node_patches(self.hierarchy)
-            points[node], weights[node] = sample_points(nodes, ends[node], 4)
-            normals[node] = nodes.normals[ends[node]][:, None, :]
+            points[node], weights[node] = sample_points(self.nodes, ends[node], 4)
+            normals[node] = self.nodes.normals[ends[node]][:, None, :]
         return points, normals, weights
 
     def near(self, receiver, source) -> np.ndarray:
