@@ -9,6 +9,12 @@ than ``min_area``, or the next round would pass ``max_elements`` leaves or ``max
 links (then the links that are most over are refined as far as the budget goes, and
 refinement stops, saying why).
 
+Links with a cluster (:mod:`.cluster_links`) are refined in the same rounds: one over the
+threshold (by :func:`cluster_oracle`) opens its larger end, by radius (a cluster into its
+halves or its patches, a node into its quadtree children), unless that end is a node no
+larger than ``min_area``; the new pairs that are near are opened at once
+(:func:`prosim.hierarchical.cluster_links.open_near`), down to links between nodes.
+
 Oracles, as power in the same units as ``threshold``. They weigh the light a receiver
 gathers, not only what it reflects: the light a black receiver (a lamp) absorbs must be
 right too, or the energy balance is not (weighing by rho_r, measured on a lit box, left
