@@ -42,7 +42,7 @@ from ..geometry import polygon_geometry
 from ..formfactors.visibility import Visibility
 from ..patches.hierarchy import Hierarchy
 from .clusters import Clusters
-from .links import node_patches
+from .links import node_patches, shadow_share
 
 ADMISSIBLE = 2.0    # centres at least this times the sum of the radii apart
 CHUNK = 4096        # links estimated per batch (bounds the (b, 16, 16, 3) kernel arrays)
@@ -261,35 +261,6 @@ def _kernel_mean(pr, nr, wr, ps, ns, ws) -> np.ndarray:
     kernel = np.maximum(cos_r, 0) * np.maximum(cos_s, 0) / \
         (np.pi * np.maximum(r2, 1e-300) ** 2)
     return np.einsum("bkl,bk,bl->b", kernel, wr, ws)
-
-
-def shadow_share(pr, nr, ps, ns, visibility: Visibility, weights=None) -> np.ndarray:
-    """(b,) float: of the segments from ``pr[:, k]`` to ``ps[:, k]`` (b, q, 3) whose ends
-    face each other (by the normals ``nr``, ``ns``), the share nothing blocks, each
-    segment counted by ``weights`` (b, q) times its kernel where given (else once); 1
-    where no segment's ends face each other (slivers: the factor is trusted)."""
-    b, q = pr.shape[:2]
-    if not b:
-        return np.zeros(0)
-    x, y = pr.reshape(-1, 3), ps.reshape(-1, 3)
-    nx, ny = nr.reshape(-1, 3), ns.reshape(-1, 3)
-    d = y - x
-    valid = (np.einsum("ij,ij->i", d, nx) > 0) & (np.einsum("ij,ij->i", d, ny) < 0)
-    clear = np.zeros(len(x), bool)
-    cast = np.flatnonzero(valid)
-    if len(cast):
-        clear[cast] = visibility.unblocked(x[cast] + visibility.offset * nx[cast],
-                                           y[cast] + visibility.offset * ny[cast])
-    if weights is None:
-        counted = valid.reshape(b, q).sum(axis=1)
-        reached = clear.reshape(b, q).sum(axis=1)
-        return np.where(counted > 0, reached / np.maximum(counted, 1), 1.0)
-    r2 = np.einsum("ij,ij->i", d, d)
-    kernel = np.where(valid, np.einsum("ij,ij->i", d, nx) * -np.einsum("ij,ij->i", d, ny)
-                      / np.maximum(r2, 1e-300) ** 2, 0.0) * weights.ravel()
-    counted = kernel.reshape(b, q).sum(axis=1)
-    reached = np.where(clear, kernel, 0.0).reshape(b, q).sum(axis=1)
-    return np.where(counted > 0, reached / np.where(counted > 0, counted, 1.0), 1.0)
 
 
 def children(ends: Ends, end) -> tuple[np.ndarray, np.ndarray]:

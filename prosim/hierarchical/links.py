@@ -143,22 +143,42 @@ def _visibility_and_spread(nodes: Patches, r, s, vis: Visibility):
     pr = sample_points(nodes, r, VISIBILITY_ORDER)[0]                 # (b, q, 3)
     ps = sample_points(nodes, s, VISIBILITY_ORDER)[0][:, ::-1]        # mirrored: an involution
     q = pr.shape[1]
-    nr = np.repeat(nodes.normals[r], q, axis=0)
-    ns = np.repeat(nodes.normals[s], q, axis=0)
+    nr = np.broadcast_to(nodes.normals[r][:, None, :], pr.shape)
+    ns = np.broadcast_to(nodes.normals[s][:, None, :], ps.shape)
+    share = shadow_share(pr, nr, ps, ns, vis)
+    x = pr.reshape(-1, 3)
+    point = point_to_polygon(x, nr.reshape(-1, 3),
+                             np.repeat(nodes.polygons(s), q, axis=0)).reshape(b, q)
+    return share, point.max(axis=1) - point.min(axis=1)
+
+
+def shadow_share(pr, nr, ps, ns, visibility: Visibility, weights=None) -> np.ndarray:
+    """(b,) float: of the segments from ``pr[:, k]`` to ``ps[:, k]`` (b, q, 3) whose ends
+    face each other (by the normals ``nr``, ``ns``), the share nothing blocks, each
+    segment counted by ``weights`` (b, q) times its kernel where given (else once); 1
+    where no segment's ends face each other (slivers: the factor is trusted)."""
+    b, q = pr.shape[:2]
+    if not b:
+        return np.zeros(0)
     x, y = pr.reshape(-1, 3), ps.reshape(-1, 3)
+    nx, ny = nr.reshape(-1, 3), ns.reshape(-1, 3)
     d = y - x
-    valid = (np.einsum("ij,ij->i", d, nr) > 0) & (np.einsum("ij,ij->i", d, ns) < 0)
+    valid = (np.einsum("ij,ij->i", d, nx) > 0) & (np.einsum("ij,ij->i", d, ny) < 0)
     clear = np.zeros(len(x), bool)
     cast = np.flatnonzero(valid)
     if len(cast):
-        clear[cast] = vis.unblocked(x[cast] + vis.offset * nr[cast],
-                                    y[cast] + vis.offset * ns[cast])
-    counted = valid.reshape(b, q).sum(axis=1)
-    reached = clear.reshape(b, q).sum(axis=1)
-    # no segment whose ends face each other (slivers of clipped pairs): trust the factor
-    share = np.where(counted > 0, reached / np.maximum(counted, 1), 1.0)
-    point = point_to_polygon(x, nr, np.repeat(nodes.polygons(s), q, axis=0)).reshape(b, q)
-    return share, point.max(axis=1) - point.min(axis=1)
+        clear[cast] = visibility.unblocked(x[cast] + visibility.offset * nx[cast],
+                                           y[cast] + visibility.offset * ny[cast])
+    if weights is None:
+        counted = valid.reshape(b, q).sum(axis=1)
+        reached = clear.reshape(b, q).sum(axis=1)
+        return np.where(counted > 0, reached / np.maximum(counted, 1), 1.0)
+    r2 = np.einsum("ij,ij->i", d, d)
+    kernel = np.where(valid, np.einsum("ij,ij->i", d, nx) * -np.einsum("ij,ij->i", d, ny)
+                      / np.maximum(r2, 1e-300) ** 2, 0.0) * weights.ravel()
+    counted = kernel.reshape(b, q).sum(axis=1)
+    reached = np.where(clear, kernel, 0.0).reshape(b, q).sum(axis=1)
+    return np.where(counted > 0, reached / np.where(counted > 0, counted, 1.0), 1.0)
 
 
 def initial_pairs(patches: Patches) -> tuple[np.ndarray, np.ndarray]:
