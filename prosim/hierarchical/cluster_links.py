@@ -15,9 +15,11 @@ that faces away gets nothing and the nearer part of a cluster gets more. The sum
 one per link, so a link costs its two ends' member counts, not their product. The
 ``coupling`` makes the link's whole power for unit radiosities the one a SAMPLES x SAMPLES
 rule of the kernel between the ends' sample points gives, times the share of shadow rays
-between them that reach (``visibility``). Member pair by member pair the transfer is the
-same both ways (A_i g_i e_j = A_j g'_j e'_i), and so are the rule and the rays: links
-with clusters are reciprocal.
+between them that reach (``visibility``), and each member is weighted by its own share
+v of rays to the other end's sample points, g_i v_i and e_j v_j (so a member that the
+others hide, a lamp inside a lampshade, gets and sends nothing: :func:`_member_visibility`).
+Member pair by member pair the transfer is the same both ways (A_i g_i e_j = A_j g'_j
+e'_i), and so are the rule and the rays: links with clusters are reciprocal.
 
 Why not an isotropic cluster (Sillion 1995): a cluster's patches that face away from the
 receiver must send it nothing, or the back of a wall lights the room behind it; the
@@ -41,10 +43,11 @@ from ..formfactors.sampling import sample_points
 from ..geometry import polygon_geometry
 from ..formfactors.visibility import Visibility
 from ..patches.hierarchy import Hierarchy
-from .clusters import Clusters
+from .clusters import Clusters, _ranges
 from .links import node_patches, shadow_share
 
 ADMISSIBLE = 2.0    # centres at least this times the sum of the radii apart
+MEMBER_RAYS = 16    # shadow rays from each member of an end to the other end's samples
 CHUNK = 4096        # links estimated per batch (bounds the (b, 16, 16, 3) kernel arrays)
 
 
@@ -64,7 +67,13 @@ class ClusterLinks:
         Between the centres.
     coupling : (k,) float
         The visible exchange the kernel's rule gives (power for unit radiosities) over
-        the rank-one weights' ``sum_i A_i g_i  sum_j e_j``.
+        the rank-one weights' ``sum_i A_i g_i v_i  sum_j e_j v_j``.
+    members_r, members_s : (k,) int
+        How many members each link's receiver and source have.
+    seen_r, seen_s : (sum members_r,), (sum members_s,) float
+        Each member's own visibility v of the other end (link by link, members in
+        :meth:`Ends.members` order): the kernel-weighted share of ``MEMBER_RAYS`` shadow
+        rays from its centroid to the other end's sample points that reach.
     """
 
     receiver: np.ndarray
@@ -73,11 +82,16 @@ class ClusterLinks:
     direction: np.ndarray
     distance: np.ndarray
     coupling: np.ndarray
+    members_r: np.ndarray
+    members_s: np.ndarray
+    seen_r: np.ndarray
+    seen_s: np.ndarray
 
     def __post_init__(self):
         for name, dtype in (("receiver", np.int64), ("source", np.int64),
                             ("visibility", float), ("direction", float), ("distance", float),
-                            ("coupling", float)):
+                            ("coupling", float), ("members_r", np.int64),
+                            ("members_s", np.int64), ("seen_r", float), ("seen_s", float)):
             value = np.array(getattr(self, name), dtype=dtype)
             value.setflags(write=False)
             object.__setattr__(self, name, value)
@@ -86,20 +100,30 @@ class ClusterLinks:
         return len(self.receiver)
 
     def select(self, keep) -> "ClusterLinks":
-        return ClusterLinks(*(getattr(self, f)[keep] for f in FIELDS))
+        """The links at ``keep`` (any numpy index), their members' visibilities with them."""
+        keep = np.arange(len(self))[keep]
+        seen = []
+        for count, values in ((self.members_r, self.seen_r), (self.members_s, self.seen_s)):
+            start = np.cumsum(count) - count
+            seen.append(values[_ranges(start[keep], count[keep])])
+        return ClusterLinks(*(getattr(self, f)[keep] for f in FIELDS), *seen)
 
     @staticmethod
     def join(parts) -> "ClusterLinks":
         parts = list(parts)
-        return ClusterLinks(*(np.concatenate([getattr(p, f) for p in parts]) for f in FIELDS))
+        return ClusterLinks(*(np.concatenate([getattr(p, f) for p in parts])
+                              for f in FIELDS + SEEN))
 
     @staticmethod
     def empty() -> "ClusterLinks":
         return ClusterLinks(np.zeros(0, int), np.zeros(0, int), np.zeros(0),
-                            np.zeros((0, 3)), np.zeros(0), np.zeros(0))
+                            np.zeros((0, 3)), np.zeros(0), np.zeros(0), np.zeros(0, int),
+                            np.zeros(0, int), np.zeros(0), np.zeros(0))
 
 
-FIELDS = ("receiver", "source", "visibility", "direction", "distance", "coupling")
+FIELDS = ("receiver", "source", "visibility", "direction", "distance", "coupling",
+          "members_r", "members_s")
+SEEN = ("seen_r", "seen_s")
 
 
 @dataclass(frozen=True)
@@ -150,13 +174,15 @@ class Ends:
                         self.radius[np.maximum(ends, 0)])
 
     def members(self, ends) -> tuple[np.ndarray, np.ndarray]:
-        """(which, node) for every member of every end: a cluster's patches (each the root
-        node of its quadtree), or the node itself."""
+        """(which, node) for every member of every end, end by end: a cluster's patches
+        (each the root node of its quadtree), or the node itself."""
         ends = np.asarray(ends, dtype=np.int64)
         cluster = np.flatnonzero(ends < 0)
         which, patch = self.clusters.members(~ends[cluster])
         node = np.flatnonzero(ends >= 0)
-        return np.r_[cluster[which], node], np.r_[patch, ends[node]]
+        which, member = np.r_[cluster[which], node], np.r_[patch, ends[node]]
+        order = np.argsort(which, kind="stable")
+        return which[order], member[order]
 
     def samples(self, ends) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(b, SAMPLES, 3) sample points, their normals, and (b, SAMPLES) the share of the
@@ -211,8 +237,9 @@ def operators(links: ClusterLinks, ends: Ends):
     n_nodes = len(ends.hierarchy.corners)
     k = len(links)
     (w_r, n_r, g), (w_s, n_s, e) = member_weights(ends, links.receiver, links.source)
-    emit = sparse.csr_matrix((e, (w_s, n_s)), shape=(k, n_nodes))
-    gather = sparse.csr_matrix((g * links.coupling[w_r], (n_r, w_r)), shape=(n_nodes, k))
+    emit = sparse.csr_matrix((e * links.seen_s, (w_s, n_s)), shape=(k, n_nodes))
+    gather = sparse.csr_matrix((g * links.seen_r * links.coupling[w_r], (n_r, w_r)),
+                               shape=(n_nodes, k))
     return emit, gather
 
 
@@ -227,22 +254,66 @@ def estimate(ends: Ends, receiver, source, visibility: Visibility) -> ClusterLin
     for lo in range(0, len(receiver), CHUNK):
         r, s = receiver[lo:lo + CHUNK], source[lo:lo + CHUNK]
         (w_r, n_r, g), (w_s, n_s, e) = member_weights(ends, r, s)
-        reach = np.bincount(w_r, weights=ends.area[n_r] * g, minlength=len(r))
-        send = np.bincount(w_s, weights=e, minlength=len(r))
-        facing = (reach > 0) & (send > 0)
-        r, s, reach, send = r[facing], s[facing], reach[facing], send[facing]
+        facing = (np.bincount(w_r, weights=g, minlength=len(r)) > 0) & \
+            (np.bincount(w_s, weights=e, minlength=len(r)) > 0)
+        r, s = r[facing], s[facing]
+        renumber = np.cumsum(facing) - 1
+        (w_r, n_r, g), (w_s, n_s, e) = ((renumber[w][facing[w]], n[facing[w]], x[facing[w]])
+                                        for w, n, x in ((w_r, n_r, g), (w_s, n_s, e)))
         pr, nr, wr = ends.samples(r)
         ps, ns, ws = ends.samples(s)
         share = shadow_share(pr, nr, ps[:, ::-1], ns[:, ::-1], visibility, wr * ws[:, ::-1])
+        seen_r = _member_visibility(ends, w_r, n_r, (ps, ns, ws), visibility)
+        seen_s = _member_visibility(ends, w_s, n_s, (pr, nr, wr), visibility)
+        reach = np.bincount(w_r, weights=ends.area[n_r] * g * seen_r, minlength=len(r))
+        send = np.bincount(w_s, weights=e * seen_s, minlength=len(r))
         exchange = _areas(ends, r) * _areas(ends, s) * _kernel_mean(pr, nr, wr, ps, ns, ws)
-        coupling = share * exchange / (reach * send)
+        seen = (reach > 0) & (send > 0)
+        coupling = np.where(seen, share * exchange / np.where(seen, reach * send, 1.0), 0.0)
         gap = ends.centers(r) - ends.centers(s)
         distance = np.linalg.norm(gap, axis=1)
-        live = coupling > 0
-        parts.append(ClusterLinks(r[live], s[live], share[live],
-                                  (gap / distance[:, None])[live], distance[live],
-                                  coupling[live]))
+        links = ClusterLinks(r, s, share, gap / distance[:, None], distance, coupling,
+                             np.bincount(w_r, minlength=len(r)),
+                             np.bincount(w_s, minlength=len(r)), seen_r, seen_s)
+        parts.append(links.select(coupling > 0))
     return ClusterLinks.join(parts) if parts else ClusterLinks.empty()
+
+
+def _member_visibility(ends: Ends, which, node, other, visibility: Visibility):
+    """(M,) float: for each member ``node`` of link ``which``'s end, the kernel-weighted
+    share of the MEMBER_RAYS shadow rays from its 2 x 2 Gauss points (each paired with a
+    quarter of the targets, not its centroid alone: a member whose centre is covered, as
+    by a small patch on it or a block standing on it, is not all hidden) to the other
+    end's sample points
+    ``other`` (points, normals, weights: (b, SAMPLES, 3), (b, SAMPLES, 3), (b, SAMPLES))
+    that reach; 1 where none of them faces it.
+
+    Why per member and not only the link's share: a cluster's members can hide each other
+    (a lamp inside a glass pyramid is hidden by the pyramid from everything outside it,
+    the pyramid is not), and with one visibility for the whole link the hidden lamp shines
+    out (measured on ``hollow_pyramid``: 22 % more light absorbed than emitted). The rays
+    depend only on the member and the other end, so the links (R, S) and (S, R) cast the
+    same ones and reciprocity holds. Why MEMBER_RAYS = 16 (every sample point): the
+    link's total stays the share's, and the members' own rays only split it among them,
+    so their noise moves light from one sender to another; measured on a lit box with a
+    block inside at eps 1e-2, 4 rays lost 1.9 % of the power, 8 rays 1.4 %, 16 rays
+    0.85 %. Members are cast for every link, not only where the link's share is under 1:
+    a hidden member that no paired ray ends on (the lamp, small beside the pyramid) would
+    shine out there (measured: 2.8 % more absorbed than emitted), and the rays cost about
+    a third more time on ``room`` at eps 1e-3."""
+    if not len(node):
+        return np.zeros(0)
+    points, normals, weights = other
+    q = points.shape[1]
+    rank = np.arange(len(which)) - np.searchsorted(which, which)     # place within its end
+    ray = np.arange(MEMBER_RAYS)
+    slots = (rank[:, None] + ray * (q // MEMBER_RAYS)) % q                 # (M, R)
+    target = points[which[:, None], slots]
+    starts = sample_points(ends.nodes, node, 2)[0]                         # (M, 4, 3)
+    start = starts[:, ray % starts.shape[1]]
+    own = np.broadcast_to(patch_normals(ends.hierarchy)[node][:, None, :], target.shape)
+    return shadow_share(start, own, target, normals[which[:, None], slots], visibility,
+                        weights[which[:, None], slots])
 
 
 def _areas(ends: Ends, end) -> np.ndarray:

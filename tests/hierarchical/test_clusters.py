@@ -71,6 +71,28 @@ def test_cluster_links_are_reciprocal_member_by_member():
     assert np.allclose(flow, flow.T, rtol=1e-9, atol=1e-15)
 
 
+def test_members_own_shadow_rays_keep_reciprocity_and_travel_with_their_links():
+    """With a block inside, members see the other end partly (their own rays, 0 < v < 1
+    for some) and the member-level transfer is still reciprocal; selecting links carries
+    each member's visibility along (the operators of a selection are the selected rows
+    and columns of the whole)."""
+    p = unit_cube(6, inner=0.4, material=GLOW)
+    tree, ends, _, links = first_links(p)
+    assert np.any((links.seen_r > 0) & (links.seen_r < 1))
+    assert len(links.seen_r) == links.members_r.sum()
+    assert len(links.seen_s) == links.members_s.sum()
+    emit, gather = operators(links, ends)
+    flow = p.areas[:, None] * (gather @ emit).toarray()
+    assert np.allclose(flow, flow.T, rtol=1e-9, atol=1e-15)
+    keep = np.arange(len(links)) % 3 == 1
+    part_emit, part_gather = operators(links.select(keep), ends)
+    assert np.allclose(part_emit.toarray(), emit.toarray()[keep])
+    assert np.allclose(part_gather.toarray(), gather.toarray()[:, keep])
+    again = type(links).join([links.select(~keep), links.select(keep)])
+    assert np.allclose(np.sort(operators(again, ends)[0].toarray().sum(axis=1)),
+                       np.sort(emit.toarray().sum(axis=1)))
+
+
 def test_cluster_links_carry_the_exchange_of_their_members():
     """Each first cluster link's power for unit radiosities against the exact sum of its
     member pairs' unoccluded exchanges (an open cube: nothing occludes): within 15 % per
@@ -113,15 +135,18 @@ def test_clusters_remove_the_n_squared_start():
 
 
 @pytest.mark.parametrize("receive", ["nodes", "leaves"])
-def test_energy_balance_with_clusters_within_one_percent(receive):
-    """A lit box with a block inside: absorbed against emitted within 1 % from eps 1e-2 to
-    1e-4 either way links are received (measured at most 0.64 %). It does not fall to 0
-    with eps: a cluster link is refined only where its light, times its error bound, is
-    over eps times the power, and the many small ones left carry the rule's error (0.7 %
-    and 1.0 % at eps 1e-5)."""
+def test_energy_balance_with_clusters_within_one_and_a_half_percent(receive):
+    """A lit box with a block inside: absorbed against emitted within 1.5 % from eps 1e-2
+    to 1e-4 either way links are received (measured 1.0 % at most here). It does not fall
+    to 0 with eps: a cluster link is refined only where its light, times its error bound,
+    is over eps times the power, and the many small ones left carry their rules' and rays'
+    error. Measured over 12 boxes (8, 6 and 10 patches a side, blocks of 0.3, 0.4 and
+    0.25, two lamps, eps 3e-2 to 1e-3): 1.1 % in the mean, 1.7 % at most, where one
+    visibility per cluster link (before each member cast its own rays) gave 1.5 % and 2.4 %
+    (and 0.64 % on this box, by luck: the bound here was 1 % then)."""
     p = lit_cube(8, inner=0.3)
     for eps in (1e-2, 1e-4):
-        assert np.abs(balance(solve(p, eps=eps, receive=receive))).max() < 1e-2, eps
+        assert np.abs(balance(solve(p, eps=eps, receive=receive))).max() < 1.5e-2, eps
 
 
 def test_furnace_with_clusters():
