@@ -15,8 +15,8 @@ opened at once, down to exact links between patches, so the start costs about n 
 links, not n^2 (``clusters=False`` starts from every pair of patches instead, as part 1
 did). The radiosities come from Jacobi sweeps of gather and push-pull (:mod:`.pushpull`).
 Refinement is done first at the emitters' light, then again with the reflected light
-(multigridding), up to ``passes`` times. Transmission is not done yet: transmitting
-patches are refused.
+(multigridding), up to ``passes`` times. Sheets transmit (a side sends on what its twin
+gathers, equation (4) of the original paper); solid transmitting walls are refused so far.
 
 What is exact and what is not: links between nodes are exact for the unoccluded pair, so
 without clusters, with ``receive="leaves"``, the furnace holds at every leaf for any eps;
@@ -70,6 +70,7 @@ import numpy as np
 
 from ..bounds import Knob, check_knobs
 from ..errors import SolverError
+from ..formfactors.elements import solid_transmitters
 from ..formfactors.visibility import Visibility
 from ..patches.hierarchy import Hierarchy
 from ..records import Patches, Solution
@@ -146,11 +147,12 @@ def solve(patches: Patches, eps: float = 1e-3, min_area: float | None = None,
              "max_links": max_links, "oracle": oracle, "receive": receive, "passes": passes,
              "tol": tol, "max_steps": max_steps, "clusters": clusters}
     check_knobs("hierarchical", knobs, KNOBS, SolverError)
-    if np.any(patches.transmittance > 0):
-        names = sorted({patches.materials[k].name for k in
-                        np.unique(patches.material[(patches.transmittance > 0).any(axis=1)])})
-        raise SolverError(f"hierarchical: materials {names} transmit light, and "
-                          "hierarchical radiosity does not do transmission yet; use "
+    solid = solid_transmitters(patches)
+    if solid.any():
+        names = sorted({patches.materials[k].name for k in np.unique(patches.material[solid])})
+        raise SolverError(f"hierarchical: materials {names} transmit light through solid "
+                          "walls, and hierarchical radiosity only transmits through sheets "
+                          "(prosim.scene.Sheet) so far; make them sheets, or use "
                           "prosim.solve with a form-factor method")
     if max_elements < patches.n:
         raise SolverError(f"hierarchical: max_elements is {max_elements}, fewer than the "

@@ -7,7 +7,9 @@ One Jacobi sweep, all three bands at once:
    over the k links with clusters: :func:`prosim.hierarchical.cluster_links.operators`);
 2. *push*: a leaf's irradiance is what it and all its ancestors gathered,
    ``H_leaf = sum over a in ancestors(leaf) G_a`` (a sparse (m, N) product), and its
-   radiosity ``B_leaf = E_leaf + rho_leaf H_leaf``;
+   radiosity ``B_leaf = E_leaf + rho_leaf H_leaf + tau_leaf H_twin``, where a side of a
+   sheet sends on (transmits) what its twin on the other side gathers (equation (4) of
+   the original paper; the two sides split together, so every such leaf has a twin);
 3. *pull*: every node's radiosity is the area-weighted mean of its leaves' (a sparse
    (N, m) product), so each level is consistent with the leaves.
 
@@ -98,6 +100,11 @@ def gather_push_pull(hierarchy: Hierarchy, links: Links, leaf_areas, tol: float,
     n_nodes = len(hierarchy.corners)
     emission = p.emission[hierarchy.patch[leaves]]
     rho = p.reflectance[hierarchy.patch[leaves]]
+    tau = p.transmittance[hierarchy.patch[leaves]]
+    twin = hierarchy.elements().twin if (p.twin >= 0).any() else np.full(len(leaves), -1)
+    sheet = twin >= 0
+    tau = np.where(sheet[:, None], tau, 0.0)
+    twin = np.where(sheet, twin, np.arange(len(leaves)))
     push = push_matrix(hierarchy)
     pull = pull_matrix(push, leaf_areas)
     transfer = sparse.csr_matrix((links.transfer, (links.receiver, links.source)),
@@ -115,7 +122,7 @@ def gather_push_pull(hierarchy: Hierarchy, links: Links, leaf_areas, tol: float,
     residual, clock = [], []
     steps, converged = 0, False
     while True:
-        new = emission + rho * irradiance
+        new = emission + rho * irradiance + tau * irradiance[twin]
         change = float(np.max((areas * np.abs(new - b)).sum(axis=0) / power))
         residual.append(change)
         clock.append(time.perf_counter())

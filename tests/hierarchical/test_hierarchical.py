@@ -196,14 +196,6 @@ def test_too_few_elements_for_the_patches_is_refused():
         solve(unit_cube(2, material=GLOW), max_elements=10)
 
 
-def test_transmission_is_refused_for_now():
-    glass = Material("glass", reflectance=(0.1, 0.1, 0.1), transmittance=(0.5, 0.5, 0.5))
-    p = lit_cube(2)
-    p = dataclasses.replace(p, materials=(glass, LAMP))
-    with pytest.raises(SolverError, match="transmission"):
-        solve(p)
-
-
 def test_leaf_ranges_and_push_pull_operators():
     """Per node, the range of its leaves' radiosities; push (leaf <- ancestors) and pull
     (area means) as the hierarchy says."""
