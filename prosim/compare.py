@@ -6,6 +6,13 @@ Two sweeps on one scene's patches, each against a reference:
   ``compare_settings``: :func:`form_factor_settings`), its matrix solved exactly (``direct``
   up to ``DIRECT_LIMIT`` patches, else to a residual of 1e-10, which adds nothing visible).
   Time: the matrix's seconds. Error: of the radiosity, against the reference solution.
+- **hierarchical** (in the form-factor sweep, as it answers the same question): hierarchical
+  radiosity with clustering (:mod:`prosim.hierarchical`) at each of ``HIERARCHICAL_EPS``,
+  its patches never split (``min_area`` the largest patch's), so it solves the same patch
+  system the reference does, with links instead of a matrix. Time: the whole solve (links,
+  shadow rays and sweeps). Split patches would approach the patches' true area means,
+  which the reference's one radiosity per patch is not: that is ``prosim bench
+  hierarchical``'s measure.
 - **solvers**: every solver at each of its ``compare_tolerances``, on the default method's
   matrix. Time: the solve's seconds (after a first solve that compiles the jax kernels).
   Error: against ``direct`` on the same matrix (the solver's own error). Every solver solves
@@ -33,6 +40,7 @@ import numpy as np
 from .errors import ProsimError
 from .files import FolderClaim, replacing, write_text
 from .formfactors import METHODS, form_factors, get_method
+from .hierarchical import solve as hierarchical_solve
 from .patches import make_patches
 from .photometry import luminance_error
 from .quick import quick as quick_mode
@@ -52,6 +60,7 @@ def form_factor_settings(quick: bool = False) -> list[tuple[str, dict]]:
 
 
 REFERENCE_SAMPLES, QUICK_REFERENCE_SAMPLES = 64, 16
+HIERARCHICAL_EPS, QUICK_HIERARCHICAL_EPS = (1e-2, 1e-3, 1e-4), (1e-2, 1e-3)
 WARM_UP_TOL = 1e-3      # a first solve to this, untimed, compiles a solver's jax kernels
 
 
@@ -125,6 +134,8 @@ def compare(scene_name, out=None, patch_size: float | None = None, params=None,
         say(f"compare {scene.name}: {patches.n} patches", flush=True)
         reference, own_error, about = _reference(patches, quick, say)
         trials = _form_factor_sweep(patches, reference, form_factor_settings(quick), say)
+        trials += _hierarchical_sweep(patches, reference,
+                                      QUICK_HIERARCHICAL_EPS if quick else HIERARCHICAL_EPS, say)
         solver_trials, footnote = _solver_sweep(patches, say)
         trials = _with_fronts(trials + solver_trials)
         summary = {"scene": scene.name, "patches": patches.n,
@@ -181,6 +192,31 @@ def _form_factor_sweep(patches, reference, settings, say):
     return trials
 
 
+def _hierarchical_sweep(patches, reference, eps_values, say):
+    """Trials of hierarchical radiosity over the patches (none split) at each eps."""
+    trials = []
+    largest_patch = float(patches.areas.max())
+    for eps in eps_values:
+        start = time.perf_counter()
+        try:
+            result = hierarchical_solve(patches, eps=eps, min_area=largest_patch)
+        except SolverError as exc:          # e.g. solid walls that transmit
+            trials.append(Trial("form factors", "hierarchical", {"eps": eps},
+                                time.perf_counter() - start, *(float("nan"),) * 3, False,
+                                f"no solution: {exc}"))
+            continue
+        seconds = time.perf_counter() - start
+        errors = luminance_error(result.patch_radiosity, reference)
+        f = result.figures
+        note = f"{f['links']} links ({f['cluster_links']} with clusters), patches not split"
+        trial = Trial("form factors", "hierarchical", {"eps": eps}, seconds, *errors, False,
+                      note)
+        trials.append(trial)
+        say(f"{trial.label:40s} {seconds:8.2f} {trial.rms:9.2e} {trial.largest:9.2e} "
+            f"{trial.pictured:9.2e} {note}", flush=True)
+    return trials
+
+
 def _solver_sweep(patches, say):
     F = form_factors(patches)
     exact = solve(patches, F, "direct")
@@ -233,7 +269,8 @@ def _table(scene, n, about, own_error, trials, footnote="") -> str:
              "luminances clipped at the picture's white first, so a lamp's surroundings, "
              "burnt out in the picture, count no more than white). ★ a default, ◆ on the "
              "Pareto front (nothing both faster and more accurate in RMS).", ""]
-    for sweep, against in (("form factors", "the reference"),
+    against_reference = "the reference; hierarchical's seconds are its whole solve's"
+    for sweep, against in (("form factors", against_reference),
                            ("solvers", "direct on the default method's matrix")):
         lines += [f"## {sweep} (error against {against})", "",
                   "| | setting | seconds | RMS | max | RMS as pictured | note |",

@@ -38,7 +38,7 @@ def comparison(tmp_path_factory):
 def test_compare_measures_every_method_and_solver_and_marks_the_defaults(comparison):
     out, result = comparison
     trials = result["trials"]
-    methods = [t for t in trials if t.sweep == "form factors"]
+    methods = [t for t in trials if t.sweep == "form factors" and t.name != "hierarchical"]
     assert {t.name for t in methods} == set(METHODS)
     # each method's own sweep, in registry order
     assert [(t.name, t.knobs) for t in methods] == form_factor_settings(quick())
@@ -74,6 +74,26 @@ def test_compare_errors_agree_with_what_is_known_independently(comparison):
     for name in ("jacobi", "gauss_seidel", "cg"):
         errors = [by[(name, (("tol", tol),))].rms for tol in (1e-2, 1e-4, 1e-8)]
         assert errors[0] > errors[1] > errors[2] and errors[2] < 1e-6, name
+
+
+def test_compare_measures_hierarchical_radiosity_over_the_same_patches(comparison):
+    """The hierarchical family, its patches not split, solves the patch system the
+    reference solves, with links: within 3 % RMS of it (measured 1.2 %: the links' 4 x 4
+    shadow rays and the cluster links' rule), ten times better than the coarsest hemicube,
+    and on the same Pareto front as the form-factor methods."""
+    from prosim.compare import HIERARCHICAL_EPS, QUICK_HIERARCHICAL_EPS
+    _, result = comparison
+    mine = [t for t in result["trials"] if t.name == "hierarchical"]
+    assert [t.knobs["eps"] for t in mine] == list(QUICK_HIERARCHICAL_EPS if quick()
+                                                  else HIERARCHICAL_EPS)
+    coarse = next(t for t in result["trials"] if t.name == "hemicube"
+                  and t.knobs == {"resolution": 8})
+    for trial in mine:
+        assert trial.sweep == "form factors" and "links" in trial.note
+        assert trial.rms < 3e-2 and trial.rms < coarse.rms / 10
+    group = [t for t in result["trials"] if t.sweep == "form factors"]
+    assert list(pareto_front([t.seconds for t in group], [t.rms for t in group])) == \
+        [t.front for t in group]
 
 
 def test_compare_keeps_an_earlier_comparison(comparison):

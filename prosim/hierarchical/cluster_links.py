@@ -43,7 +43,7 @@ from ..formfactors.sampling import sample_points
 from ..geometry import polygon_geometry
 from ..formfactors.visibility import Visibility
 from ..patches.hierarchy import Hierarchy
-from .clusters import Clusters, _ranges
+from .clusters import Clusters, spans
 from .links import node_patches, shadow_share
 
 ADMISSIBLE = 2.0    # centres at least this times the sum of the radii apart
@@ -105,7 +105,7 @@ class ClusterLinks:
         seen = []
         for count, values in ((self.members_r, self.seen_r), (self.members_s, self.seen_s)):
             start = np.cumsum(count) - count
-            seen.append(values[_ranges(start[keep], count[keep])])
+            seen.append(values[spans(start[keep], count[keep])])
         return ClusterLinks(*(getattr(self, f)[keep] for f in FIELDS), *seen)
 
     @staticmethod

@@ -81,7 +81,7 @@ class Clusters:
                 break
             sizes = his - los
             label = np.repeat(np.arange(len(frontier)), sizes)
-            place = _ranges(los, sizes)
+            place = spans(los, sizes)
             xyz = patches.centroids[order[place]]
             low = np.minimum.reduceat(xyz, np.r_[0, np.cumsum(sizes)[:-1]], axis=0)
             high = np.maximum.reduceat(xyz, np.r_[0, np.cumsum(sizes)[:-1]], axis=0)
@@ -112,10 +112,10 @@ class Clusters:
         cluster = np.asarray(cluster, dtype=np.int64)
         sizes = self.hi[cluster] - self.lo[cluster]
         which = np.repeat(np.arange(len(cluster)), sizes)
-        return which, self.order[_ranges(self.lo[cluster], sizes)]
+        return which, self.order[spans(self.lo[cluster], sizes)]
 
 
-def _ranges(starts, sizes) -> np.ndarray:
+def spans(starts, sizes) -> np.ndarray:
     """The integers start .. start + size - 1 of every range, one after another."""
     sizes = np.asarray(sizes, dtype=np.int64)
     total = int(sizes.sum())
