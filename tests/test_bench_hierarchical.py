@@ -14,7 +14,9 @@ def test_the_hierarchical_bench_measures_every_run_and_keeps_its_picture(tmp_pat
                                  thresholds=(3e-3,), scaling_eps=(1e-2, 1e-3),
                                  scaling_case=("cube_in_cube", 0.7), leaves_eps=(1e-3,))
     accuracy = {r["mesh"]: r for r in records if r["section"] == "accuracy"}
+    assert accuracy["reference"]["full"]        # few elements: the full system, solved
     assert set(accuracy) == {"reference", "uniform h=0.7", "uniform h=0.35",
+                             "full h=0.7", "full h=0.35",
                              "adaptive rms t=0.003", "hierarchical eps=0.01",
                              "hierarchical eps=0.001", "hier. leaves eps=0.001"}
     for mesh, record in accuracy.items():

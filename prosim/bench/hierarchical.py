@@ -3,19 +3,25 @@
 Per scene, the coarse patches (:func:`prosim.patches.make_patches` at the case's patch
 size) are the input of every run; what changes is how the light between them is resolved:
 
-* a *reference*: every patch split until no edge is longer than ``fine``, solved by
-  substructuring (:func:`prosim.adaptive.substructure`, hemicube 32; quick: 16), as
-  ``prosim bench adaptive`` does, but with the exact factors where a patch is in plain
-  view taken as area means over each element (a 4 x 4 Gauss rule, ``exact_order``), not
-  at its centre: beside the lamps, which stand out of the ceilings, the factor is singular
-  and an element's centre value was a third of its mean (measured on ``angled_boxes``), so
-  a solver that gives area means (hierarchical radiosity does) was marked down where the
-  reference was wrong;
+* a *reference*: every patch split until no edge is longer than ``fine``, and the *full*
+  system on those elements solved (every element shoots and receives: ``direct`` on
+  ``nishita`` factors, exact shadows) where there are at most :data:`FULL_LIMIT` elements
+  (its dense matrix), else substructured (:func:`prosim.adaptive.substructure`, hemicube
+  32; quick: 16; the exact factors where a patch is in plain view taken as area means
+  over each element, ``exact_order``), as ``prosim bench adaptive`` does. Why the full
+  solve where it fits: substructuring lets each coarse *patch* shoot its mean, and that
+  alone is 6.1 % flat RMS on ``two_boxes`` (elements of 0.125 from patches of 1: the
+  ceiling over the lamp shoots its mean, not its bright spot); a solver whose nodes shoot
+  at every level (hierarchical radiosity does) was marked down against that reference by
+  the reference's own error (on ``two_boxes``, the full solve on uniform elements of 0.25
+  is 4.4 % from the full reference, substructuring on the same elements 7.4 %).
+  Where the reference is substructured, the same holds against it;
 * *hierarchical*: :func:`prosim.hierarchical.solve` at falling ``eps`` (a link is refined
   while its oracle is over eps times the emitted power), its nodes no smaller than
   ``min_area`` = (2 ``fine``)^2, so that its leaves nest in the reference's elements and
   are no finer than the finest uniform mesh;
-* *uniform* meshes at h = 4 ``fine`` and 2 ``fine`` (substructuring);
+* *uniform* meshes at h = 4 ``fine`` and 2 ``fine``, substructured (``uniform``) and, with
+  a full reference, solved in full the same way (``full``);
 * *adaptive* ``rms`` meshes (:func:`prosim.adaptive.refine`, ``criterion="rms"``,
   ``min_edge`` = 2 ``fine``): today's best adaptive series, for the comparison at equal
   error.
@@ -33,10 +39,10 @@ solve (:func:`prosim.memory.measured`: the rise of this process's peak, in MiB):
 hierarchical, links, visibility rays, refinement passes and sweeps; for the others, the
 factors, the solves and every adaptive round.
 
-How converged the reference is: if the uniform meshes' errors fall as h^p, the reference's
-own error is about e(2 fine) / (2^p - 1); the observed p and that estimate are printed.
-The reference is a hemicube solution: a hierarchical run is measured against it, so its
-error cannot fall far below the reference's own, whatever eps.
+How converged the reference is: if the uniform meshes' errors (the ``full`` ones where
+there are) fall as h^p, the reference's own error is about e(2 fine) / (2^p - 1); the
+observed p and that estimate are printed. A hierarchical run is measured against the
+reference, so its error cannot fall far below the reference's own, whatever eps.
 
 Then, per scene, the fastest hierarchical run within 2 % flat RMS, against the adaptive
 ``rms`` run of nearest flat RMS (its seconds and leaves over the adaptive run's).
@@ -62,7 +68,7 @@ import numpy as np
 from ..adaptive import mesh_error, refine, substructure
 from ..errors import MeshError
 from ..files import refuse_overwrite
-from ..formfactors import get_method
+from ..formfactors import form_factors, get_method
 from ..hierarchical import solve as hierarchical_solve
 from ..memory import measured
 from ..patches import make_patches
@@ -71,10 +77,12 @@ from ..photometry import KEY, auto_exposure
 from ..quick import quick as quick_mode
 from ..render import render
 from ..scene.loader import load_scene
+from ..solvers import solve
 
 # scene: (patch size of the coarse mesh, reference element size); quick: a coarser reference
-CASES = {"room": (1.25, 0.0625), "angled_boxes": (1.0, 0.0625), "cornell_box": (0.15, 0.01)}
-QUICK_CASES = {"room": (1.25, 0.5), "angled_boxes": (1.0, 0.25)}
+CASES = {"room": (1.25, 0.0625), "angled_boxes": (1.0, 0.0625), "cornell_box": (0.15, 0.01),
+         "two_boxes": (1.0, 0.125)}
+QUICK_CASES = {"room": (1.25, 0.5), "angled_boxes": (1.0, 0.25), "two_boxes": (1.0, 0.125)}
 EPS = (1e-3, 1e-4, 3e-5, 1e-5, 3e-6)
 QUICK_EPS = (1e-3, 1e-4)
 LEAVES_EPS = (1e-3, 1e-4, 3e-5)             # receive="leaves": more links a leaf
@@ -87,6 +95,7 @@ QUICK_SCALING_EPS = (1e-2, 1e-3)
 SCALING_MAX_ELEMENTS = 2_000_000
 SCALING_MAX_LINKS = 20_000_000
 REFERENCE_ORDER = 4                         # the reference's exact factors: area means
+FULL_LIMIT = 8000                           # elements a full reference solves (0.5 GB matrix)
 FIT_FROM = 1000                             # leaves: the runs the exponents are fitted over
 TARGET = 0.02                               # flat RMS: the accuracy the summary line asks for
 ERRORS = ("flat rms", "flat max", "gouraud rms", "unclipped flat rms")
@@ -181,16 +190,22 @@ def _accuracy(scene_name, base, fine, patches, method, eps_values, thresholds, o
     print(f"\n{scene_name}: {patches.n} patches of edge <= {base:g}; reference: elements of "
           f"edge <= {fine:g} ...", flush=True)
     reference_tree = root.until(fine)
-    reference, seconds, memory = measured(lambda: substructure(
-        reference_tree, method, progress=True,
-        exact_order=REFERENCE_ORDER).element_solution.radiosity)
-    print(f"{scene_name}: reference {len(reference_tree.leaves)} elements, {seconds:.1f} s, "
-          f"memory peak {_mib(memory):.0f} MiB; hierarchical min_area (2 fine)^2 = "
-          f"{(2 * fine) ** 2:g}", flush=True)
+    full = len(reference_tree.leaves) <= FULL_LIMIT
+    if full:
+        reference, seconds, memory = measured(lambda: full_solve(reference_tree))
+    else:
+        reference, seconds, memory = measured(lambda: substructure(
+            reference_tree, method, progress=True,
+            exact_order=REFERENCE_ORDER).element_solution.radiosity)
+    how = "full (direct on nishita)" if full else f"substructured ({method.name} " \
+        f"{method.resolution}; more than {FULL_LIMIT} elements for a full solve)"
+    print(f"{scene_name}: reference {len(reference_tree.leaves)} elements, {how}, "
+          f"{seconds:.1f} s, memory peak {_mib(memory):.0f} MiB; hierarchical min_area "
+          f"(2 fine)^2 = {(2 * fine) ** 2:g}", flush=True)
     white = KEY / auto_exposure(reference_tree.elements(), reference)
     records = [{"section": "accuracy", "scene": scene_name, "mesh": "reference",
                 "leaves": len(reference_tree.leaves), "seconds": seconds,
-                "memory peak MiB": _mib(memory)}]
+                "memory peak MiB": _mib(memory), "full": full}]
 
     def errors(tree, radiosity):
         """(flat RMS, flat max, Gouraud RMS, unclipped flat RMS), or Nones and why"""
@@ -224,11 +239,14 @@ def _accuracy(scene_name, base, fine, patches, method, eps_values, thresholds, o
               f"{extra}", flush=True)
         return record
 
-    uniform = []
+    uniform, whole = [], []
     for h in (4 * fine, 2 * fine):
         tree = root.until(h)
         solved, seconds, memory = measured(lambda: substructure(tree, method).element_solution)
         uniform.append(line(f"uniform h={h:g}", h, tree, solved.radiosity, seconds, memory))
+        if full:
+            solved, seconds, memory = measured(lambda: full_solve(tree))
+            whole.append(line(f"full h={h:g}", h, tree, solved, seconds, memory))
     adaptive = []
     for threshold in thresholds:
         refined, seconds, memory = measured(lambda: refine(
@@ -248,10 +266,11 @@ def _accuracy(scene_name, base, fine, patches, method, eps_values, thresholds, o
                               solved.solution.radiosity, seconds, memory, figures["links"],
                               figures["cluster_links"], f"  {figures['stopped']}"), solved))
 
-    flat = [u["flat rms"] for u in uniform]
+    flat = [u["flat rms"] for u in (whole or uniform)]
     if None not in flat and flat[0] > flat[1] > 0:
         order = math.log2(flat[0] / flat[1])
-        print(f"reference: observed order p = {order:.2f} (flat RMS, uniform h={4 * fine:g} "
+        print(f"reference: observed order p = {order:.2f} (flat RMS, "
+              f"{'full' if whole else 'uniform'} h={4 * fine:g} "
               f"and {2 * fine:g}); its own flat RMS error is about "
               f"{flat[1] / (2 ** order - 1):.4f}", flush=True)
     else:
@@ -268,6 +287,13 @@ def _accuracy(scene_name, base, fine, patches, method, eps_values, thresholds, o
     else:
         print(f"  no picture: no hierarchical run of {scene_name} could be measured", flush=True)
     return records
+
+
+def full_solve(tree: Hierarchy) -> np.ndarray:
+    """(m, 3) float: the full radiosity system on ``tree``'s leaves, every element shooting
+    and receiving: ``direct`` on ``nishita`` factors (exact shadows)."""
+    elements = tree.elements()
+    return solve(elements, form_factors(elements, "nishita"), "direct").radiosity
 
 
 def _summary(scene_name, runs, adaptive) -> dict:
