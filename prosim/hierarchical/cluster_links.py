@@ -263,8 +263,8 @@ def estimate(ends: Ends, receiver, source, visibility: Visibility) -> ClusterLin
         pr, nr, wr = ends.samples(r)
         ps, ns, ws = ends.samples(s)
         share = shadow_share(pr, nr, ps[:, ::-1], ns[:, ::-1], visibility, wr * ws[:, ::-1])
-        seen_r = _member_visibility(ends, w_r, n_r, (ps, ns, ws), visibility)
-        seen_s = _member_visibility(ends, w_s, n_s, (pr, nr, wr), visibility)
+        seen_r = _member_visibility(ends, w_r, n_r, g, (ps, ns, ws), visibility)
+        seen_s = _member_visibility(ends, w_s, n_s, e, (pr, nr, wr), visibility)
         reach = np.bincount(w_r, weights=ends.area[n_r] * g * seen_r, minlength=len(r))
         send = np.bincount(w_s, weights=e * seen_s, minlength=len(r))
         exchange = _areas(ends, r) * _areas(ends, s) * _kernel_mean(pr, nr, wr, ps, ns, ws)
@@ -279,14 +279,15 @@ def estimate(ends: Ends, receiver, source, visibility: Visibility) -> ClusterLin
     return ClusterLinks.join(parts) if parts else ClusterLinks.empty()
 
 
-def _member_visibility(ends: Ends, which, node, other, visibility: Visibility):
+def _member_visibility(ends: Ends, which, node, weight, other, visibility: Visibility):
     """(M,) float: for each member ``node`` of link ``which``'s end, the kernel-weighted
     share of the MEMBER_RAYS shadow rays from its 2 x 2 Gauss points (each paired with a
     quarter of the targets, not its centroid alone: a member whose centre is covered, as
     by a small patch on it or a block standing on it, is not all hidden) to the other
-    end's sample points
-    ``other`` (points, normals, weights: (b, SAMPLES, 3), (b, SAMPLES, 3), (b, SAMPLES))
-    that reach; 1 where none of them faces it.
+    end's sample points ``other`` (points, normals, weights: (b, SAMPLES, 3),
+    (b, SAMPLES, 3), (b, SAMPLES)) that reach; 1 where none of them faces it, and 1
+    without rays for members of ``weight`` 0 (facing away: they count for nothing) and
+    for an end of one member (a node: its v cancels in the coupling).
 
     Why per member and not only the link's share: a cluster's members can hide each other
     (a lamp inside a glass pyramid is hidden by the pyramid from everything outside it,
@@ -299,21 +300,27 @@ def _member_visibility(ends: Ends, which, node, other, visibility: Visibility):
     block inside at eps 1e-2, 4 rays lost 1.9 % of the power, 8 rays 1.4 %, 16 rays
     0.85 %. Members are cast for every link, not only where the link's share is under 1:
     a hidden member that no paired ray ends on (the lamp, small beside the pyramid) would
-    shine out there (measured: 2.8 % more absorbed than emitted), and the rays cost about
-    a third more time on ``room`` at eps 1e-3."""
-    if not len(node):
-        return np.zeros(0)
+    shine out there (measured: 2.8 % more absorbed than emitted). Cost: ``room`` at eps
+    1e-2 took 36.8 s against 25.8 s with one visibility per link (one run each, 11 M rays
+    against 2 M); 8 rays a member saved only 2 s of it, most being the (M, 16) arrays."""
+    seen = np.ones(len(node))
+    alone = np.bincount(which, minlength=len(other[0]))[which] == 1
+    cast = np.flatnonzero(~alone & (weight > 0))
+    if not len(cast):
+        return seen
+    rank = (np.arange(len(which)) - np.searchsorted(which, which))[cast]  # place in its end
+    which, node = which[cast], node[cast]
     points, normals, weights = other
     q = points.shape[1]
-    rank = np.arange(len(which)) - np.searchsorted(which, which)     # place within its end
     ray = np.arange(MEMBER_RAYS)
     slots = (rank[:, None] + ray * (q // MEMBER_RAYS)) % q                 # (M, R)
     target = points[which[:, None], slots]
     starts = sample_points(ends.nodes, node, 2)[0]                         # (M, 4, 3)
     start = starts[:, ray % starts.shape[1]]
     own = np.broadcast_to(patch_normals(ends.hierarchy)[node][:, None, :], target.shape)
-    return shadow_share(start, own, target, normals[which[:, None], slots], visibility,
-                        weights[which[:, None], slots])
+    seen[cast] = shadow_share(start, own, target, normals[which[:, None], slots], visibility,
+                              weights[which[:, None], slots])
+    return seen
 
 
 def _areas(ends: Ends, end) -> np.ndarray:
