@@ -40,7 +40,7 @@ import numpy as np
 from ..bounds import Knob
 from .base import Declared, PairwiseMethod
 from .geometry import patch_geometry
-from .polygons import clip_to_front, polygon_to_polygon
+from .polygons import TARGET_DIGITS, clip_to_front, polygon_to_polygon
 
 KERNEL_ORDERS = (2, 3, 4)   # Gauss product rules for far pairs (order 5 costs more than the contour)
 TOL = Knob(0, 1e-3, why="an absolute error per entry; 0: the contour integral everywhere")
@@ -72,7 +72,8 @@ class Analytic(PairwiseMethod):
         return values, {"pairs": seen}
 
 
-def unoccluded_exchange(patches, i, j, tol=1e-12, back=False, whole=None):
+def unoccluded_exchange(patches, i, j, tol=1e-12, back=False, whole=None,
+                        digits=TARGET_DIGITS):
     """A_i F_ij for pairs of distinct patches, ignoring occlusion, and how many pairs see
     each other.
 
@@ -89,6 +90,8 @@ def unoccluded_exchange(patches, i, j, tol=1e-12, back=False, whole=None):
     whole : (b,) bool, optional
         Where the caller already knows that every pair faces and which are wholly in front
         of each other (the second value of :func:`facing`).
+    digits : int
+        Of the contour integrals (see :func:`prosim.formfactors.polygons.polygon_to_polygon`).
 
     Returns
     -------
@@ -113,14 +116,15 @@ def unoccluded_exchange(patches, i, j, tol=1e-12, back=False, whole=None):
             out[f] = _kernel_exchange(patches, geo, i[f], j[f], m, back)
     near = idx[(order == 0) & whole]
     if len(near):
-        out[near] = polygon_to_polygon(_front_polygons(geo, i[near], back), geo.polygons[j[near]])
+        out[near] = polygon_to_polygon(_front_polygons(geo, i[near], back), geo.polygons[j[near]],
+                                       digits)
     cut = idx[~whole]  # one straddles the other's plane: keep the parts in front
     if len(cut):
         normal_i = -patches.normals[i[cut]] if back else patches.normals[i[cut]]
         a = clip_to_front(_front_polygons(geo, i[cut], back), patches.centroids[j[cut]],
                           patches.normals[j[cut]])
         b = clip_to_front(geo.polygons[j[cut]], patches.centroids[i[cut]], normal_i)
-        out[cut] = polygon_to_polygon(a, b)
+        out[cut] = polygon_to_polygon(a, b, digits)
     return np.maximum(out, 0.0), int(sees.sum())
 
 

@@ -71,12 +71,18 @@ def clip_to_front(polygons: np.ndarray, point: np.ndarray, normal: np.ndarray) -
     return out
 
 
-def polygon_to_polygon(poly_i: np.ndarray, poly_j: np.ndarray) -> np.ndarray:
+def polygon_to_polygon(poly_i: np.ndarray, poly_j: np.ndarray,
+                       digits: int = TARGET_DIGITS) -> np.ndarray:
     """A_i F_ij for pairs of polygons that lie wholly in front of each other.
 
     Parameters
     ----------
     poly_i, poly_j : (b, k, 3) float
+    digits : int
+        The Gauss rules are sized for this many digits, and the grading toward singular
+        points stops 100 times closer than that (relative to the edge). The default's
+        errors are about 1e-10 relative; 10 halve the cost with errors up to 1e-6
+        relative (measured on room's first links: 9e-7 at worst, 2e-11 absolute).
 
     Returns
     -------
@@ -101,7 +107,8 @@ def polygon_to_polygon(poly_i: np.ndarray, poly_j: np.ndarray) -> np.ndarray:
     for chunk in np.array_split(np.arange(len(pair)), max(1, len(pair) // 200_000)):
         pc, kc, lc = pair[chunk], k[chunk], l[chunk]
         values = dot[pc, kc, lc] * _edge_pair_integrals(
-            p0[pc, kc], a[pc, kc], len_a[pc, kc], q0[pc, lc], e[pc, lc], len_e[pc, lc], ref[pc])
+            p0[pc, kc], a[pc, kc], len_a[pc, kc], q0[pc, lc], e[pc, lc], len_e[pc, lc], ref[pc],
+            digits)
         total += np.bincount(pc, weights=values, minlength=b)
     return total / (2 * math.pi)
 
@@ -114,10 +121,11 @@ def _edges(polygons):
     return start, unit, length
 
 
-def _edge_pair_integrals(P0, a, L1, Q0, b, L2, ref):
+def _edge_pair_integrals(P0, a, L1, Q0, b, L2, ref, digits=TARGET_DIGITS):
     """int_0^L1 int_0^L2 ln(|P0 + s a - Q0 - t b| / ref) ds dt, less the terms that cancel
     around closed contours, for (m,) edge pairs (unit directions a, b)."""
     out = np.zeros(len(P0))
+    floor = RELATIVE_FLOOR * 10.0 ** (TARGET_DIGITS - digits)
     # a lower bound on the distance of the two segments: most pairs are plainly far apart,
     # and only the others need their singular points found
     mid = P0 + 0.5 * L1[:, None] * a - Q0 - 0.5 * L2[:, None] * b
@@ -128,7 +136,7 @@ def _edge_pair_integrals(P0, a, L1, Q0, b, L2, ref):
     candidates[close], distances[close] = _singular_points(P0[close], a[close], L1[close],
                                                            Q0[close], b[close], L2[close])
     near = distances < L1[:, None]
-    levels = np.where(near, np.ceil(np.log(np.maximum(distances / L1[:, None], RELATIVE_FLOOR))
+    levels = np.where(near, np.ceil(np.log(np.maximum(distances / L1[:, None], floor))
                                     / math.log(GRADING)), 0).astype(int)
     levels = np.maximum(levels, near.astype(int))
     graded = levels.sum(axis=1) > 0
@@ -136,7 +144,7 @@ def _edge_pair_integrals(P0, a, L1, Q0, b, L2, ref):
     plain = np.flatnonzero(~graded)
     gap = 2 * distances[plain].min(axis=1) / L1[plain]
     rho = 1 + gap + np.sqrt((1 + gap) ** 2 - 1)
-    nodes = np.clip(np.ceil(TARGET_DIGITS * math.log(10) / (2 * np.log(rho))), 3, 12).astype(int)
+    nodes = np.clip(np.ceil(digits * math.log(10) / (2 * np.log(rho))), 3, 12).astype(int)
     for m in np.unique(nodes):
         sel = plain[nodes == m]
         x, w = _gauss(m)
@@ -281,14 +289,34 @@ def point_to_polygon(points: np.ndarray, normals: np.ndarray, polygons: np.ndarr
     -------
     (b,) float
     """
-    poly = clip_to_front(polygons, points, normals)
-    r = poly - points[:, None, :]
-    nxt = np.roll(r, -1, axis=1)
-    cross = np.cross(r, nxt)
-    norm = np.linalg.norm(cross, axis=2)
-    angle = np.arctan2(norm, np.einsum("bkx,bkx->bk", r, nxt))
+    return front_point_to_polygon(points, normals, clip_to_front(polygons, points, normals))
+
+
+def front_point_to_polygon(points: np.ndarray, normals: np.ndarray,
+                           polygons: np.ndarray) -> np.ndarray:
+    """:func:`point_to_polygon` for polygons already clipped to the front of each point's
+    plane (by :func:`clip_to_front`): points of one plane share one clip, so a caller with
+    many points per plane clips once per plane, not once per point.
+
+    Parameters
+    ----------
+    points, normals : (b, 3) float
+    polygons : (b, k, 3) float
+        No part behind the point's plane.
+
+    Returns
+    -------
+    (b,) float
+    """
+    # by components, (b, k) arrays each: np.cross on (b, k, 3) spent most of the time
+    x, y, z = (polygons[..., c] - points[:, c, None] for c in range(3))
+    x1, y1, z1 = (np.roll(c, -1, axis=1) for c in (x, y, z))
+    cx, cy, cz = y * z1 - z * y1, z * x1 - x * z1, x * y1 - y * x1
+    norm = np.sqrt(cx * cx + cy * cy + cz * cz)
+    angle = np.arctan2(norm, x * x1 + y * y1 + z * z1)
+    facing = cx * normals[:, 0, None] + cy * normals[:, 1, None] + cz * normals[:, 2, None]
     with np.errstate(divide="ignore", invalid="ignore"):
-        term = np.where(norm > 0, angle * np.einsum("bkx,bx->bk", cross, normals) / norm, 0.0)
+        term = np.where(norm > 0, angle * facing / norm, 0.0)
     # a polygon seen from behind comes out negative: it sends nothing to the point
     return np.maximum(-term.sum(axis=1) / (2 * math.pi), 0.0)
 

@@ -23,6 +23,8 @@ class Visibility:
     """
 
     def __init__(self, patches: Patches):
+        from embreex import rtcore_scene
+        from embreex.mesh_construction import TriangleMesh
         from trimesh.ray.ray_pyembree import RayMeshIntersector
 
         mesh = patches.to_trimesh()
@@ -30,6 +32,12 @@ class Visibility:
         mesh.apply_translation(-self.centre)
         self.patch_of_triangle = np.asarray(mesh.metadata["patch"])
         self.intersector = RayMeshIntersector(mesh)
+        # shadow rays ask Embree's occlusion query directly (any hit before the segment's
+        # end): trimesh's intersector has none, and finding each first hit and its location
+        # to compare distances cost three times as long
+        self._occluders = rtcore_scene.EmbreeScene()
+        TriangleMesh(scene=self._occluders, vertices=mesh.vertices.astype(np.float32),
+                     indices=mesh.faces.astype(np.int32))
         self.scale = float(np.ptp(patches.vertices, axis=0).max())
         self.offset = 1e-6 * self.scale
         self.normals = patches.normals
@@ -125,14 +133,12 @@ class Visibility:
         d = targets - origins
         length = np.linalg.norm(d, axis=1)
         direction = d / np.where(length > 0, length, 1.0)[:, None]
-        tri, ray, where = self.intersector.intersects_id(
-            np.ascontiguousarray(origins), np.ascontiguousarray(direction),
-            multiple_hits=False, return_locations=True)
         self.rays += len(origins)
-        clear = np.ones(len(origins), bool)
-        distance = np.linalg.norm(where - origins[ray], axis=1)
-        clear[ray] = distance >= length[ray] - 2 * self.offset
-        return clear
+        # blocked: something is met before 2 offsets short of the target
+        reach = np.maximum(length - 2 * self.offset, 0.0).astype(np.float32)
+        hit = self._occluders.run(origins.astype(np.float32), direction.astype(np.float32),
+                                  dists=reach, query="OCCLUDED")
+        return np.asarray(hit) < 0
 
     def _unblocked_front(self, origins, targets, passes=8):
         d = targets - origins

@@ -74,6 +74,12 @@ class ClusterLinks:
         Each member's own visibility v of the other end (link by link, members in
         :meth:`Ends.members` order): the kernel-weighted share of ``MEMBER_RAYS`` shadow
         rays from its centroid to the other end's sample points that reach.
+    node_r, node_s : (sum members_r,), (sum members_s,) int
+        The members (nodes), in the same order.
+    weight_r, weight_s : (sum members_r,), (sum members_s,) float
+        Their rank-one weights g_i and e_j (see the module docstring). Kept with the links
+        because every sweep and every round of refinement reads them (:func:`operators`),
+        and the ends' members and places never change.
     """
 
     receiver: np.ndarray
@@ -86,12 +92,18 @@ class ClusterLinks:
     members_s: np.ndarray
     seen_r: np.ndarray
     seen_s: np.ndarray
+    node_r: np.ndarray
+    node_s: np.ndarray
+    weight_r: np.ndarray
+    weight_s: np.ndarray
 
     def __post_init__(self):
         for name, dtype in (("receiver", np.int64), ("source", np.int64),
                             ("visibility", float), ("direction", float), ("distance", float),
                             ("coupling", float), ("members_r", np.int64),
-                            ("members_s", np.int64), ("seen_r", float), ("seen_s", float)):
+                            ("members_s", np.int64), ("seen_r", float), ("seen_s", float),
+                            ("node_r", np.int64), ("node_s", np.int64), ("weight_r", float),
+                            ("weight_s", float)):
             value = np.array(getattr(self, name), dtype=dtype)
             value.setflags(write=False)
             object.__setattr__(self, name, value)
@@ -100,30 +112,35 @@ class ClusterLinks:
         return len(self.receiver)
 
     def select(self, keep) -> "ClusterLinks":
-        """The links at ``keep`` (any numpy index), their members' visibilities with them."""
+        """The links at ``keep`` (any numpy index), their members with them."""
         keep = np.arange(len(self))[keep]
-        seen = []
-        for count, values in ((self.members_r, self.seen_r), (self.members_s, self.seen_s)):
+        members = {}
+        for count, side in ((self.members_r, "_r"), (self.members_s, "_s")):
             start = np.cumsum(count) - count
-            seen.append(values[spans(start[keep], count[keep])])
-        return ClusterLinks(*(getattr(self, f)[keep] for f in FIELDS), *seen)
+            at = spans(start[keep], count[keep])
+            for name in MEMBER_FIELDS:
+                members[name + side] = getattr(self, name + side)[at]
+        return ClusterLinks(*(getattr(self, f)[keep] for f in FIELDS),
+                            **members)
 
     @staticmethod
     def join(parts) -> "ClusterLinks":
         parts = list(parts)
         return ClusterLinks(*(np.concatenate([getattr(p, f) for p in parts])
-                              for f in FIELDS + SEEN))
+                              for f in FIELDS + RAGGED))
 
     @staticmethod
     def empty() -> "ClusterLinks":
         return ClusterLinks(np.zeros(0, int), np.zeros(0, int), np.zeros(0),
                             np.zeros((0, 3)), np.zeros(0), np.zeros(0), np.zeros(0, int),
+                            np.zeros(0, int), np.zeros(0), np.zeros(0), np.zeros(0, int),
                             np.zeros(0, int), np.zeros(0), np.zeros(0))
 
 
 FIELDS = ("receiver", "source", "visibility", "direction", "distance", "coupling",
           "members_r", "members_s")
-SEEN = ("seen_r", "seen_s")
+MEMBER_FIELDS = ("seen", "node", "weight")          # per member, of either end
+RAGGED = tuple(f + side for f in MEMBER_FIELDS for side in ("_r", "_s"))   # field order
 
 
 @dataclass(frozen=True)
@@ -236,10 +253,11 @@ def operators(links: ClusterLinks, ends: Ends):
     product with that is each node's irradiance from the links (``coupling g_i``)."""
     n_nodes = len(ends.hierarchy.corners)
     k = len(links)
-    (w_r, n_r, g), (w_s, n_s, e) = member_weights(ends, links.receiver, links.source)
-    emit = sparse.csr_matrix((e * links.seen_s, (w_s, n_s)), shape=(k, n_nodes))
-    gather = sparse.csr_matrix((g * links.seen_r * links.coupling[w_r], (n_r, w_r)),
-                               shape=(n_nodes, k))
+    w_r, w_s = (np.repeat(np.arange(k), count) for count in (links.members_r, links.members_s))
+    emit = sparse.csr_matrix((links.weight_s * links.seen_s, (w_s, links.node_s)),
+                             shape=(k, n_nodes))
+    gather = sparse.csr_matrix((links.weight_r * links.seen_r * links.coupling[w_r],
+                                (links.node_r, w_r)), shape=(n_nodes, k))
     return emit, gather
 
 
@@ -274,7 +292,8 @@ def estimate(ends: Ends, receiver, source, visibility: Visibility) -> ClusterLin
         distance = np.linalg.norm(gap, axis=1)
         links = ClusterLinks(r, s, share, gap / distance[:, None], distance, coupling,
                              np.bincount(w_r, minlength=len(r)),
-                             np.bincount(w_s, minlength=len(r)), seen_r, seen_s)
+                             np.bincount(w_s, minlength=len(r)), seen_r, seen_s, n_r, n_s,
+                             g, e)
         parts.append(links.select(coupling > 0))
     return ClusterLinks.join(parts) if parts else ClusterLinks.empty()
 

@@ -12,8 +12,9 @@ time:
 * ``F_rs`` is exact for the unoccluded pair: :func:`prosim.formfactors.analytic.
   unoccluded_exchange` on the nodes' polygons (the contour integral where the nodes are
   close, clipped where one straddles the other's plane; the Gauss product rule of the kernel
-  only where its error bound is under ``FACTOR_TOL``). Exact factors make a closed box's
-  rows sum to 1 at any level, so the furnace holds for any refinement.
+  only where its error bound is under ``FACTOR_TOL``), to ``FACTOR_DIGITS`` digits (within
+  1e-6 relative: far below what the shadow rays resolve). Exact factors make a closed
+  box's rows sum to 1 at any level (to 1e-9), so the furnace holds for any refinement.
 * ``V_rs`` is the share of ``VISIBILITY_ORDER``\\ :sup:`2` shadow rays that reach: Gauss
   points of ``r`` paired with the mirrored Gauss points of ``s`` (point k of one with point
   k' of the other, k -> k' an involution, so the segments of ``V_sr`` are those of ``V_rs``
@@ -30,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..formfactors.analytic import unoccluded_exchange
-from ..formfactors.polygons import point_to_polygon
+from ..formfactors.polygons import clip_to_front, front_point_to_polygon
 from ..formfactors.sampling import sample_points
 from ..formfactors.visibility import Visibility
 from ..patches.hierarchy import Hierarchy
@@ -38,6 +39,7 @@ from ..records import Patches
 
 VISIBILITY_ORDER = 4     # 4 x 4 shadow rays per link
 FACTOR_TOL = 1e-9        # kernel rule allowed where its error bound is under this
+FACTOR_DIGITS = 10       # of the contour integrals: within 1e-6 relative, twice as fast as 12
 CHUNK = 50_000           # links estimated per batch (bounds the (b, 16, 4, 3) arrays)
 
 
@@ -125,7 +127,7 @@ def estimate(hierarchy: Hierarchy, nodes: Patches, receiver, source,
     parts = []
     for lo in range(0, len(receiver), CHUNK):
         r, s = receiver[lo:lo + CHUNK], source[lo:lo + CHUNK]
-        exchange = unoccluded_exchange(nodes, r, s, FACTOR_TOL)[0]
+        exchange = unoccluded_exchange(nodes, r, s, FACTOR_TOL, digits=FACTOR_DIGITS)[0]
         seen = exchange > 0
         r, s = r[seen], s[seen]
         factor = exchange[seen] / nodes.areas[r]
@@ -140,15 +142,19 @@ def _visibility_and_spread(nodes: Patches, r, s, vis: Visibility):
     b = len(r)
     if not b:
         return np.zeros(0), np.zeros(0)
-    pr = sample_points(nodes, r, VISIBILITY_ORDER)[0]                 # (b, q, 3)
-    ps = sample_points(nodes, s, VISIBILITY_ORDER)[0][:, ::-1]        # mirrored: an involution
+    # the points of the nodes these links use, once per node (far fewer than links)
+    used, index = np.unique(np.r_[r, s], return_inverse=True)
+    points = sample_points(nodes, used, VISIBILITY_ORDER)[0]          # (u, q, 3)
+    pr = points[index[:b]]                                            # (b, q, 3)
+    ps = points[index[b:], ::-1]                                      # mirrored: an involution
     q = pr.shape[1]
     nr = np.broadcast_to(nodes.normals[r][:, None, :], pr.shape)
     ns = np.broadcast_to(nodes.normals[s][:, None, :], ps.shape)
     share = shadow_share(pr, nr, ps, ns, vis)
-    x = pr.reshape(-1, 3)
-    point = point_to_polygon(x, nr.reshape(-1, 3),
-                             np.repeat(nodes.polygons(s), q, axis=0)).reshape(b, q)
+    # r's points share its plane, so s is clipped to the front of it once per link
+    front = clip_to_front(nodes.polygons(s), nodes.centroids[r], nodes.normals[r])
+    point = front_point_to_polygon(pr.reshape(-1, 3), nr.reshape(-1, 3),
+                                   np.repeat(front, q, axis=0)).reshape(b, q)
     return share, point.max(axis=1) - point.min(axis=1)
 
 
