@@ -47,8 +47,12 @@ reference, so its error cannot fall far below the reference's own, whatever eps.
 Then, per scene, the fastest hierarchical run within 2 % flat RMS, against the adaptive
 ``rms`` run of nearest flat RMS (its seconds and leaves over the adaptive run's).
 
-Last, cost against size on ``room``: hierarchical at falling eps with the solver's default
-``min_area`` and up to 2 000 000 leaves; leaves, links, seconds, memory peak, and what the
+Last, cost against size on ``room``: hierarchical at falling eps, ``min_area``
+:data:`SCALING_MIN_AREA` of the patches' total area and up to 2 000 000 leaves (the
+solver's default min_area, 1e-4 of the total, would floor the leaves at about 10^4: on
+``room`` eps 1e-5 then makes 11 182 leaves and links pile up at the floor, growing as
+leaves^1.9, which measures the floor and not the method); leaves, links, seconds, memory
+peak, and what the
 dense form-factor matrix of as many elements would take (8 n^2 bytes); then the exponents
 of links and seconds against leaves (least squares, log-log, over the runs of at least
 1000 leaves). Hierarchical radiosity is meant to have links and time grow about linearly
@@ -92,6 +96,7 @@ QUICK_RMS_THRESHOLDS = (2e-3,)
 SCALING_CASE = ("room", 1.25)               # scene, patch size
 SCALING_EPS = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
 QUICK_SCALING_EPS = (1e-2, 1e-3)
+SCALING_MIN_AREA = 1e-7                     # of the total area: eps, not the floor, sizes leaves
 SCALING_MAX_ELEMENTS = 2_000_000
 SCALING_MAX_LINKS = 20_000_000
 REFERENCE_ORDER = 4                         # the reference's exact factors: area means
@@ -326,16 +331,19 @@ def _summary(scene_name, runs, adaptive) -> dict:
 
 
 def _scaling(scene_name, patches, eps_values) -> list[dict]:
-    """Cost against size: hierarchical at falling eps, default min_area; fitted exponents."""
-    print(f"\ncost against size: {scene_name}, {patches.n} patches, hierarchical with default "
-          f"min_area, up to {SCALING_MAX_ELEMENTS} leaves and {SCALING_MAX_LINKS} links",
-          flush=True)
+    """Cost against size: hierarchical at falling eps, min_area SCALING_MIN_AREA of the
+    total; fitted exponents."""
+    min_area = SCALING_MIN_AREA * float(patches.areas.sum())
+    print(f"\ncost against size: {scene_name}, {patches.n} patches, hierarchical with "
+          f"min_area {SCALING_MIN_AREA:g} of the total area ({min_area:.3g}), up to "
+          f"{SCALING_MAX_ELEMENTS} leaves and {SCALING_MAX_LINKS} links", flush=True)
     print(f"{'eps':>8s} {'leaves':>9s} {'links':>10s} {'cl links':>9s} {'seconds':>8s} "
           f"{'MiB':>7s} {'dense GiB':>10s}  stopped", flush=True)
     records = []
     for eps in eps_values:
         solved, seconds, memory = measured(lambda: hierarchical_solve(
-            patches, eps=eps, max_elements=SCALING_MAX_ELEMENTS, max_links=SCALING_MAX_LINKS))
+            patches, eps=eps, min_area=min_area, max_elements=SCALING_MAX_ELEMENTS,
+            max_links=SCALING_MAX_LINKS))
         figures = solved.figures
         leaves = figures["leaves"]
         dense = 8 * leaves ** 2 / 2 ** 30
