@@ -12,7 +12,8 @@ def test_the_hierarchical_bench_measures_every_run_and_keeps_its_picture(tmp_pat
     case = {"cube_in_cube": (0.7, 0.175)}
     records = bench_hierarchical(quick=True, out=tmp_path, cases=case, eps_values=(1e-2, 1e-3),
                                  thresholds=(3e-3,), scaling_eps=(1e-2, 1e-3),
-                                 scaling_case=("cube_in_cube", 0.7), leaves_eps=(1e-3,))
+                                 scaling_case=("cube_in_cube", 0.7), leaves_eps=(1e-3,),
+                                 shadow_cases={"cube_in_cube": (0.7, 1e-3)})
     accuracy = {r["mesh"]: r for r in records if r["section"] == "accuracy"}
     assert accuracy["reference"]["full"]        # few elements: the full system, solved
     assert set(accuracy) == {"reference", "uniform h=0.7", "uniform h=0.35",
@@ -37,6 +38,11 @@ def test_the_hierarchical_bench_measures_every_run_and_keeps_its_picture(tmp_pat
     for r in scaling:
         assert r["dense matrix GiB"] == pytest.approx(8 * r["leaves"] ** 2 / 2 ** 30)
     assert [r["scene"] for r in records if r["section"] == "summary"] == ["cube_in_cube"]
+    shadows = [r for r in records if r["section"] == "shadows"]
+    assert [r["scene"] for r in shadows] == ["cube_in_cube"]
+    counts = [shadows[0][f"{name} leaves"] for name in ("lit", "penumbra", "umbra")]
+    assert 0 < sum(counts) <= shadows[0]["leaves"] and counts[0] > 0
+    assert (tmp_path / "cube_in_cube_hierarchical_shadows.png").stat().st_size > 0
     printed = capsys.readouterr().out
     assert "reference" in printed and "cost against size" in printed
     picture = tmp_path / "cube_in_cube_hierarchical_mesh.png"

@@ -52,14 +52,21 @@ Last, cost against size on ``room``: hierarchical at falling eps, ``min_area``
 solver's default min_area, 1e-4 of the total, would floor the leaves at about 10^4: on
 ``room`` eps 1e-5 then makes 11 182 leaves and links pile up at the floor, growing as
 leaves^1.9, which measures the floor and not the method); leaves, links, seconds, memory
-peak, and what the
-dense form-factor matrix of as many elements would take (8 n^2 bytes); then the exponents
-of links and seconds against leaves (least squares, log-log, over the runs of at least
-1000 leaves). Hierarchical radiosity is meant to have links and time grow about linearly
-with the leaves, where the dense matrix grows as their square.
+peak, and what the dense form-factor matrix of as many elements would take (8 n^2 bytes);
+then the exponents of links and seconds against leaves (least squares, log-log, over the
+runs of at least 1000 leaves). Hierarchical radiosity is meant to have links and time
+grow about linearly with the leaves, where the dense matrix grows as their square.
 
 A picture per scene of the most accurate hierarchical run's leaves (flat shading, with the
 wireframe) is written into ``out``.
+
+And the shadows, under ``room``'s table and around ``angled_boxes``' boxes: each leaf of a
+hierarchical run classed by its direct visibility of the emitters (lit, penumbra, umbra;
+:mod:`prosim.hierarchical.shadows`), the count and median area of each class, and a
+picture of the leaves coloured by that visibility, with their edges
+(``SCENE_hierarchical_shadows.png``). The last column, the lit leaves' median area over
+the penumbra's, is over 1 where refinement makes the elements finer in the shadows' edges
+than in the light (measured: it does not, with the power oracles; see README).
 """
 from __future__ import annotations
 
@@ -74,6 +81,8 @@ from ..errors import MeshError
 from ..files import refuse_overwrite
 from ..formfactors import form_factors, get_method
 from ..hierarchical import solve as hierarchical_solve
+from ..hierarchical.shadows import CLASSES, LIT, UMBRA, shadow_mesh
+from ..hierarchical.shadows import ORDER as SHADOW_ORDER
 from ..memory import measured
 from ..patches import make_patches
 from ..patches.hierarchy import Hierarchy
@@ -98,6 +107,9 @@ SCALING_EPS = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
 QUICK_SCALING_EPS = (1e-2, 1e-3)
 SCALING_MIN_AREA = 1e-7                     # of the total area: eps, not the floor, sizes leaves
 SCALING_MAX_ELEMENTS = 2_000_000
+# the shadows table: scene: (patch size, eps), hierarchical with the defaults otherwise
+SHADOW_CASES = {"room": (1.25, 1e-4), "angled_boxes": (1.0, 1e-4)}
+QUICK_SHADOW_CASES = {"two_boxes": (1.0, 1e-3)}
 SCALING_MAX_LINKS = 20_000_000
 REFERENCE_ORDER = 4                         # the reference's exact factors: area means
 FULL_LIMIT = 8000                           # elements a full reference solves (0.5 GB matrix)
@@ -108,7 +120,8 @@ ERRORS = ("flat rms", "flat max", "gouraud rms", "unclipped flat rms")
 
 def bench_hierarchical(quick=False, out="prosim-bench/hierarchical", cases=None,
                        eps_values=None, force: bool = False, thresholds=None,
-                       scaling_eps=None, scaling_case=None, leaves_eps=None) -> list[dict]:
+                       scaling_eps=None, scaling_case=None, leaves_eps=None,
+                       shadow_cases=None) -> list[dict]:
     """Prints the tables and writes a picture per scene into ``out``; returns a dict per run.
 
     Parameters
@@ -137,11 +150,16 @@ def bench_hierarchical(quick=False, out="prosim-bench/hierarchical", cases=None,
         :data:`QUICK_SCALING_EPS`); ``()`` skips it.
     scaling_case : (str, float), optional
         Its scene and patch size; default :data:`SCALING_CASE`.
+    shadow_cases : dict, optional
+        {scene: (patch size, eps)} of the shadows table (lit, penumbra and umbra leaves
+        and their sizes, and a picture of each mesh); default :data:`SHADOW_CASES`
+        (quick: :data:`QUICK_SHADOW_CASES`); ``{}`` skips it.
 
     Returns
     -------
     list of dict
-        One per run: ``section`` ("accuracy", "summary" or "scaling"), ``scene``, ``mesh``
+        One per run: ``section`` ("accuracy", "summary", "scaling" or "shadows"),
+        ``scene``, ``mesh``
         and the figures printed (errors None, with ``error unavailable`` saying why, where
         the run's leaves do not nest in the reference).
     """
@@ -159,7 +177,9 @@ def bench_hierarchical(quick=False, out="prosim-bench/hierarchical", cases=None,
     if scaling_eps is None:
         scaling_eps = QUICK_SCALING_EPS if quick else SCALING_EPS
     scaling_case = SCALING_CASE if scaling_case is None else scaling_case
-    refuse_earlier_pictures(out, cases, force)
+    if shadow_cases is None:
+        shadow_cases = QUICK_SHADOW_CASES if quick else SHADOW_CASES
+    refuse_earlier_pictures(out, cases, force, shadow_cases=shadow_cases)
     out.mkdir(parents=True, exist_ok=True)
     print(f"prosim bench hierarchical: hemicube {method.resolution}, {os.cpu_count()} cores; "
           f"pictures in {out}/", flush=True)
@@ -177,7 +197,40 @@ def bench_hierarchical(quick=False, out="prosim-bench/hierarchical", cases=None,
     if len(scaling_eps):
         scene_name, base = scaling_case
         records += _scaling(scene_name, coarse_patches(scene_name, base), scaling_eps)
+    if len(shadow_cases):
+        print(f"\nshadows: leaves by their direct visibility of the emitters (lit >= {LIT}, "
+              f"umbra <= {UMBRA}, penumbra between; {SHADOW_ORDER} x {SHADOW_ORDER} points "
+              "per emitting patch), hierarchical with default min_area", flush=True)
+        print(f"{'scene':14s} {'eps':>7s} {'leaves':>7s} {'lit':>6s} {'penumbra':>8s} "
+              f"{'umbra':>6s} {'median area: lit':>17s} {'penumbra':>9s} {'umbra':>9s} "
+              f"{'lit/penumbra':>12s}", flush=True)
+    for scene_name, (base, eps) in shadow_cases.items():
+        records.append(_shadows(scene_name, coarse_patches(scene_name, base), eps, out))
     return records
+
+
+def _shadows(scene_name, patches, eps, out) -> dict:
+    """One line of the shadows table and its picture: the leaves coloured by their direct
+    visibility of the emitters, with their edges."""
+    solved = hierarchical_solve(patches, eps=eps)
+    leaves = solved.solution.patches
+    mesh = shadow_mesh(leaves, patches)
+    lit, penumbra, umbra = (mesh[name] for name in CLASSES)
+    ratio = lit["median area"] / penumbra["median area"] if penumbra["leaves"] else math.nan
+    print(f"{scene_name:14s} {eps:7.0e} {leaves.n:7d} {lit['leaves']:6d} "
+          f"{penumbra['leaves']:8d} {umbra['leaves']:6d} {lit['median area']:17.3g} "
+          f"{penumbra['median area']:9.3g} {umbra['median area']:9.3g} {ratio:12.1f}",
+          flush=True)
+    path = _shadow_picture(out, scene_name)
+    render(solved.solution, filename=path, shading="flat", wireframe=True, size=(800, 600),
+           quantity=np.nan_to_num(mesh["visibility"], nan=0.0), clim=(0.0, 1.0),
+           label="direct visibility\nof the emitters")
+    print(f"  {path}", flush=True)
+    return {"section": "shadows", "scene": scene_name, "mesh": f"hierarchical eps={eps:g}",
+            "parameter": eps, "leaves": leaves.n, "links": solved.figures["links"],
+            **{f"{name} leaves": mesh[name]["leaves"] for name in CLASSES},
+            **{f"{name} median area": mesh[name]["median area"] for name in CLASSES},
+            "lit/penumbra median area": ratio}
 
 
 def _mib(nbytes):
@@ -372,15 +425,24 @@ def _scaling(scene_name, patches, eps_values) -> list[dict]:
     return records
 
 
-def refuse_earlier_pictures(out, cases=None, force: bool = False, quick: bool = False) -> None:
+def refuse_earlier_pictures(out, cases=None, force: bool = False, quick: bool = False,
+                            shadow_cases=None) -> None:
     """A ProsimError, before any work, if a picture the bench would write is in ``out`` and
     ``force`` is not set."""
+    quick = quick or quick_mode()
     if cases is None:
-        cases = QUICK_CASES if quick or quick_mode() else CASES
-    for scene_name in cases:
-        refuse_overwrite(_picture(Path(out), scene_name), force, "an earlier bench's picture",
-                         "give another --out")
+        cases = QUICK_CASES if quick else CASES
+    if shadow_cases is None:
+        shadow_cases = QUICK_SHADOW_CASES if quick else SHADOW_CASES
+    pictures = [_picture(Path(out), name) for name in cases] + \
+        [_shadow_picture(Path(out), name) for name in shadow_cases]
+    for picture in pictures:
+        refuse_overwrite(picture, force, "an earlier bench's picture", "give another --out")
 
 
 def _picture(out: Path, scene_name: str) -> Path:
     return out / f"{scene_name}_hierarchical_mesh.png"
+
+
+def _shadow_picture(out: Path, scene_name: str) -> Path:
+    return out / f"{scene_name}_hierarchical_shadows.png"

@@ -163,9 +163,17 @@ def shadow_share(pr, nr, ps, ns, visibility: Visibility, weights=None) -> np.nda
     face each other (by the normals ``nr``, ``ns``), the share nothing blocks, each
     segment counted by ``weights`` (b, q) times its kernel where given (else once); 1
     where no segment's ends face each other (slivers: the factor is trusted)."""
+    counted, reached = segment_light(pr, nr, ps, ns, visibility, weights)
+    return np.where(counted > 0, reached / np.where(counted > 0, counted, 1), 1.0)
+
+
+def segment_light(pr, nr, ps, ns, visibility: Visibility, weights=None):
+    """(b,) counted and (b,) reached: per row, the sum over the segments whose ends face
+    each other of their count (``weights`` times the kernel where given, else 1), and the
+    same sum over those that nothing blocks (see :func:`shadow_share`)."""
     b, q = pr.shape[:2]
     if not b:
-        return np.zeros(0)
+        return np.zeros(0), np.zeros(0)
     x, y = pr.reshape(-1, 3), ps.reshape(-1, 3)
     nx, ny = nr.reshape(-1, 3), ns.reshape(-1, 3)
     d = y - x
@@ -176,15 +184,11 @@ def shadow_share(pr, nr, ps, ns, visibility: Visibility, weights=None) -> np.nda
         clear[cast] = visibility.unblocked(x[cast] + visibility.offset * nx[cast],
                                            y[cast] + visibility.offset * ny[cast])
     if weights is None:
-        counted = valid.reshape(b, q).sum(axis=1)
-        reached = clear.reshape(b, q).sum(axis=1)
-        return np.where(counted > 0, reached / np.maximum(counted, 1), 1.0)
+        return valid.reshape(b, q).sum(axis=1) * 1.0, clear.reshape(b, q).sum(axis=1) * 1.0
     r2 = np.einsum("ij,ij->i", d, d)
     kernel = np.where(valid, np.einsum("ij,ij->i", d, nx) * -np.einsum("ij,ij->i", d, ny)
                       / np.maximum(r2, 1e-300) ** 2, 0.0) * weights.ravel()
-    counted = kernel.reshape(b, q).sum(axis=1)
-    reached = np.where(clear, kernel, 0.0).reshape(b, q).sum(axis=1)
-    return np.where(counted > 0, reached / np.where(counted > 0, counted, 1.0), 1.0)
+    return kernel.reshape(b, q).sum(axis=1), np.where(clear, kernel, 0.0).reshape(b, q).sum(axis=1)
 
 
 def initial_pairs(patches: Patches) -> tuple[np.ndarray, np.ndarray]:

@@ -229,7 +229,8 @@ def _colouring(quantity, values: np.ndarray, bar: bool, areas=None, label=None,
     options = {"cmap": IRRADIANCE_MAP, "clim": list(clim or (0.0, top)), "show_scalar_bar": bar}
     if bar:
         title = label or "irradiance H = F B\n(emission units / area)"
-        options["scalar_bar_args"] = {"title": title,
+        # white text with a black shadow: readable over light walls as over dark ones
+        options["scalar_bar_args"] = {"title": title, "shadow": True,
                                       "color": "white", "fmt": "%.3g", "vertical": True,
                                       "position_x": 0.86, "position_y": 0.1, "width": 0.06,
                                       "height": 0.8}
