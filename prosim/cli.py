@@ -13,6 +13,7 @@ from .design.command import design
 from .errors import ProsimError
 from .files import npz_path, refuse_overwrite
 from .formfactors import form_factors, get_method
+from .helptext import main_epilog, run_epilog
 from .interrupts import EXIT_STATUS, Terminated, stopping_on_signals
 from .lessons import execute, lessons, write_student_copies
 from .patches import make_patches
@@ -146,7 +147,8 @@ def cmd_bench(args):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="prosim", description="The radiosity method: PROSIM.")
+    parser = argparse.ArgumentParser(prog="prosim", description="The radiosity method: PROSIM.",
+                                     epilog=main_epilog())
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("scenes", help="list the scenes, one line each").set_defaults(func=cmd_scenes)
     for name, func, text in (("info", cmd_info, "patches by material, area, power, mesh quality"),
@@ -174,7 +176,8 @@ def main(argv=None):
                    help="the .npz to write (.npz is added when the name lacks it)")
     f.add_argument("--force", action="store_true", help="overwrite an existing output file")
     f.set_defaults(func=cmd_formfactors)
-    r = sub.add_parser("run", help="the whole job: mesh, form factors, solve, pictures, report")
+    r = sub.add_parser("run", help="the whole job: mesh, form factors, solve, pictures, report",
+                       epilog=run_epilog(), formatter_class=argparse.RawDescriptionHelpFormatter)
     r.add_argument("scene", nargs="?", default="room", help="scene name or .py/.toml file")
     r.add_argument("--method", default=None,
                    help="form-factor method (registry name; default hemicube)")

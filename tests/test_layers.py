@@ -31,6 +31,7 @@ LAYERS = [
     ("render",),
     ("trade", "design", "compare"),
     ("bench", "run", "lessons"),
+    ("helptext",),
     ("cli",),
     ("prosim",),            # the package itself: the public API, re-exported
 ]
