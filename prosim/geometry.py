@@ -15,7 +15,8 @@ import numpy as np
 
 from .errors import MeshError
 
-__all__ = ["union_find", "merge_close_points", "check_polygon", "polygon_geometry",
+__all__ = ["union_find", "merge_close_points", "check_polygon", "newell_normal",
+           "plane_coordinates", "is_convex", "polygon_geometry",
            "corner_edges", "polygon_edges", "vertex_polygons", "open_edges",
            "triangle_angles", "quad_aspect_ratios", "mesh_quality"]
 
@@ -88,36 +89,65 @@ def merge_close_points(points: np.ndarray, relative_tolerance: float = 1e-9):
 
 
 def check_polygon(index: int, polygon, planarity_tolerance: float) -> np.ndarray:
-    """A triangle or planar quad as a float array, or a MeshError saying what is wrong.
+    """A planar polygon as a float array, or a MeshError saying what is wrong.
 
     Parameters
     ----------
     index : int
         The polygon's number, for the message.
-    polygon : (k, 3) float, k = 3 or 4
+    polygon : (k, 3) float, k >= 3
     planarity_tolerance : float
-        Largest distance of a quad's corner from its plane, relative to the quad's size.
+        Largest distance of a corner from the polygon's plane, relative to its size.
 
     Returns
     -------
     (k, 3) float
     """
     p = np.asarray(polygon, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 3 or len(p) not in (3, 4):
-        raise MeshError(f"polygon {index} has shape {p.shape}; give a (3, 3) triangle or "
-                        "(4, 3) quad (split larger polygons first)")
+    if p.ndim != 2 or p.shape[1] != 3 or len(p) < 3:
+        raise MeshError(f"polygon {index} has shape {p.shape}; give (k, 3) corners, k >= 3")
     if not np.all(np.isfinite(p)):
         raise MeshError(f"polygon {index} has non-finite coordinates {p.tolist()}")
-    if len(p) == 4:
-        centre = p.mean(axis=0)
-        normal = np.cross(p[2] - p[0], p[3] - p[1])
-        size = np.ptp(p, axis=0).max()
-        if np.linalg.norm(normal) > 0:
-            off = np.abs((p - centre) @ (normal / np.linalg.norm(normal))).max()
-            if off > planarity_tolerance * size:
-                raise MeshError(f"polygon {index} is not planar: a corner is {off:.3g} off "
-                                "its plane; split it into two triangles")
+    normal = newell_normal(p)
+    length = np.linalg.norm(normal)
+    if length == 0:
+        raise MeshError(f"polygon {index} has zero area (corners {p.tolist()}): they lie "
+                        "in a line, or its outline crosses itself; remove it, or give its "
+                        "corners in order around its outline")
+    if len(p) > 3:
+        off = np.abs((p - p.mean(axis=0)) @ (normal / length)).max()
+        if off > planarity_tolerance * np.ptp(p, axis=0).max():
+            raise MeshError(f"polygon {index} is not planar: a corner is {off:.3g} off "
+                            "its plane; split it into planar pieces (triangles are)")
     return p
+
+
+def newell_normal(polygon: np.ndarray) -> np.ndarray:
+    """(3,) float: twice the vector area of a (k, 3) polygon (Newell's method), along its
+    normal by the right-hand rule; right for non-convex polygons too."""
+    nxt = np.roll(polygon, -1, axis=0)
+    return np.cross(polygon, nxt).sum(axis=0)
+
+
+def plane_coordinates(polygon: np.ndarray) -> np.ndarray:
+    """(k, 2) float: a planar (k, 3) polygon in a frame of its plane whose third axis is its
+    normal, so that it runs counter-clockwise there."""
+    normal = newell_normal(polygon)
+    normal = normal / np.linalg.norm(normal)
+    u = polygon[np.argmax(np.linalg.norm(polygon - polygon[0], axis=1))] - polygon[0]
+    u = u - (u @ normal) * normal
+    u /= np.linalg.norm(u)
+    v = np.cross(normal, u)
+    return (polygon - polygon[0]) @ np.stack([u, v], axis=1)
+
+
+def is_convex(polygon: np.ndarray) -> bool:
+    """Whether a planar (k, 3) polygon turns left at every corner (about its normal)."""
+    flat = plane_coordinates(polygon)
+    edge = np.roll(flat, -1, axis=0) - flat
+    after = np.roll(edge, -1, axis=0)
+    turn = edge[:, 0] * after[:, 1] - edge[:, 1] * after[:, 0]
+    return bool(np.all(turn > -1e-12 * np.abs(turn).max()))
 
 
 def polygon_geometry(vertices: np.ndarray, corners: np.ndarray):

@@ -16,6 +16,7 @@ from . import files, geometry
 from .errors import (FileError, FormFactorError, MaterialError, MeshError, ProsimError,
                      SceneError)
 from .materials import Material
+from .polygons import fill
 
 
 def _frozen(array, dtype) -> np.ndarray:
@@ -164,7 +165,8 @@ class Patches:
     source_face : (n,) int
         B-rep face of the scene the patch lies on (-1 when built from plain polygons).
     region : (n,) int
-        Planar region (coplanar, connected, one material) the patch belongs to.
+        Planar region (coplanar, connected, one material) the patch belongs to; from
+        :meth:`from_polygons`, the polygon it came from.
     materials : tuple of Material
     name : str
         Name of the scene the patches were made from.
@@ -240,15 +242,22 @@ class Patches:
     @classmethod
     def from_polygons(cls, polygons: Sequence, materials, name="polygons",
                       planarity_tolerance: float = 1e-9) -> "Patches":
-        """One patch per planar polygon; vertices at the same place are shared.
+        """A patch per planar polygon; vertices at the same place are shared.
+
+        Triangles and convex quads are a patch each. Any other planar polygon (more corners,
+        or a non-convex quad) is split into triangles by a constrained Delaunay
+        triangulation of its own corners (:func:`prosim.polygons.fill`); ``region`` gives
+        each patch the index of the polygon it came from, so that what was one polygon can
+        be summed back (:func:`prosim.formfactors.view_factor` does).
 
         Parameters
         ----------
-        polygons : sequence of (k, 3) float, k = 3 or 4
-            Counter-clockwise seen from the side the normal points to.
+        polygons : sequence of (k, 3) float, k >= 3
+            Counter-clockwise seen from the side the normal points to (the right-hand
+            rule); convex or not, but planar and not crossing itself.
         materials : Material or sequence of Material (one per polygon)
         planarity_tolerance : float
-            Largest distance of a quad's corner from its best-fit plane, relative to its size.
+            Largest distance of a corner from the polygon's plane, relative to its size.
         """
         if isinstance(materials, Material):
             materials = [materials] * len(polygons)
@@ -266,17 +275,29 @@ class Patches:
             if m not in unique:
                 unique.append(m)
             material_index.append(unique.index(m))
-        points, corners = [], []
+        points, corners, region = [], [], []
+        start = 0
         for i, polygon in enumerate(polygons):
             p = geometry.check_polygon(i, polygon, planarity_tolerance)
-            start = sum(len(q) for q in points)
+            if len(p) == 3 or (len(p) == 4 and geometry.is_convex(p)):
+                pieces = [np.arange(len(p))]
+            else:
+                try:
+                    pieces = list(fill([geometry.plane_coordinates(p)]))
+                except ValueError:
+                    raise MeshError(f"polygon {i} ({len(p)} corners) crosses itself; give "
+                                    "its corners in order around its outline") from None
             points.append(p)
-            corners.append(list(range(start, start + len(p))) + [-1] * (4 - len(p)))
+            for piece in pieces:
+                corners.append([start + k for k in piece] + [-1] * (4 - len(piece)))
+                region.append(i)
+            start += len(p)
         allpoints = np.concatenate(points)
         vertices, inverse = geometry.merge_close_points(allpoints)
         corners = np.array(corners)
         corners = np.where(corners >= 0, inverse[np.maximum(corners, 0)], -1)
-        return cls.from_corners(vertices, corners, material_index, unique, name=name)
+        return cls.from_corners(vertices, corners, np.asarray(material_index)[region], unique,
+                                region=np.array(region), name=name)
 
     def with_materials(self, replacements: Mapping[str, Material]) -> "Patches":
         """The same patches with some materials replaced, by name: a new colour needs no new

@@ -72,8 +72,12 @@ def test_polygon_geometry_of_a_triangle_and_a_quad():
 def test_check_polygon_errors():
     square = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
     assert check_polygon(0, square, 1e-9).dtype == float
-    with pytest.raises(MeshError, match=r"polygon 7 has shape \(5, 3\); give a \(3, 3\) triangle"):
-        check_polygon(7, np.zeros((5, 3)), 1e-9)
+    pentagon = [[0, 0, 0], [1, 0, 0], [1.5, 1, 0], [0.5, 2, 0], [-0.5, 1, 0]]
+    assert check_polygon(0, pentagon, 1e-9).shape == (5, 3)      # any k >= 3
+    with pytest.raises(MeshError, match=r"polygon 7 has shape \(2, 3\); give \(k, 3\) corners, k >= 3"):
+        check_polygon(7, np.zeros((2, 3)), 1e-9)
+    with pytest.raises(MeshError, match="polygon 5 has zero area"):
+        check_polygon(5, np.zeros((5, 3)), 1e-9)
     with pytest.raises(MeshError, match=r"polygon 1 has shape \(3, 2\)"):
         check_polygon(1, np.zeros((3, 2)), 1e-9)
     with pytest.raises(MeshError, match="polygon 2 has non-finite coordinates"):

@@ -41,34 +41,76 @@ def form_factors(patches: Patches, method: str | FormFactorMethod = DEFAULT_METH
     return get_method(method, **knobs).matrix(patches, progress=progress, back=back)
 
 
-def view_factor(emitter, receiver, obstacles=(), method: str = "analytic", **knobs) -> float:
+class ViewFactor(float):
+    """A view factor (a float) that says how it was computed: ``method`` (the registry
+    name), ``knobs`` and ``reason`` (why ``method="auto"`` chose it)."""
+
+    def __new__(cls, value: float, method: str, knobs: dict, reason: str):
+        factor = super().__new__(cls, value)
+        factor.method, factor.knobs, factor.reason = method, dict(knobs), reason
+        return factor
+
+
+def view_factor(emitter, receiver, obstacles=(), method: str = "auto", **knobs) -> ViewFactor:
     """The view factor from one surface to another, area-weighted over their patches.
 
     Parameters
     ----------
     emitter, receiver : list of (k, 3) polygons, a trimesh.Trimesh, or Patches
-        Polygons counter-clockwise seen from the side they radiate to (k = 3 or 4).
-    obstacles : same kinds, optional
+        Planar polygons (any k >= 3, convex or not), counter-clockwise seen from the side
+        they radiate to; those that are not triangles or convex quads are split into
+        triangles (:meth:`Patches.from_polygons`), which the contour integrals of the exact
+        methods sum back to the whole polygon's factor.
+    obstacles : same kinds, or a list of Patches or trimesh.Trimesh, optional
         Surfaces that may block the view (needs a method that handles occlusion).
-    method : str
-        A registered form-factor method.
+    method : str, default "auto"
+        A registered form-factor method, or "auto": ``analytic`` (exact) without obstacles,
+        ``nishita`` with them (exact shadows of convex obstacles; it casts rays for the
+        others), each with its default knobs unless ``knobs`` are given.
+
+    Returns
+    -------
+    ViewFactor
+        The factor, a float, with the ``method`` used and why.
     """
-    chosen = get_method(method, **knobs)
     parts = [_polygons(emitter, "emitter"), _polygons(receiver, "receiver")]
-    parts += [_polygons(o, "obstacle") for o in ([obstacles] if hasattr(obstacles, "faces") or
-                                                 isinstance(obstacles, Patches) else obstacles)]
+    parts += [_polygons(o, "obstacle") for o in _surfaces(obstacles)]
+    if method == "auto":
+        method, reason = (("nishita", "obstacles: exact shadows of convex ones, rays for the "
+                           "others") if len(parts) > 2 else ("analytic", "no obstacles: exact"))
+    else:
+        reason = "given"
+    chosen = get_method(method, **knobs)
     if len(parts) > 2 and not chosen.handles_occlusion:
+        seeing = ", ".join(k for k, c in METHODS.items() if c.handles_occlusion)
         raise FormFactorError(f"method {chosen.name!r} ignores occlusion, so obstacles would be "
-                              "silently ignored; use a method that handles occlusion "
-                              f"({', '.join(k for k, c in METHODS.items() if c.handles_occlusion) or 'none yet'})")
+                              f"silently ignored; use a method that handles occlusion ({seeing}),"
+                              " or method='auto'")
     grey = Material("surface", reflectance=(0.5, 0.5, 0.5))
     polygons = [p for part in parts for p in part]
     patches = Patches.from_polygons(polygons, grey, name="view factor")
     n_e, n_r = len(parts[0]), len(parts[1])
-    emit = np.arange(n_e)
+    emit = np.flatnonzero(patches.region < n_e)
+    receive = (patches.region >= n_e) & (patches.region < n_e + n_r)
     rows = np.stack([chosen.row(patches, i) for i in emit])
     areas = patches.areas[emit]
-    return float((areas[:, None] * rows[:, n_e:n_e + n_r]).sum() / areas.sum())
+    value = float((areas * rows[:, receive].sum(axis=1)).sum() / areas.sum())
+    return ViewFactor(value, chosen.name, knobs, reason)
+
+
+def _is_surface(thing) -> bool:
+    return isinstance(thing, Patches) or (hasattr(thing, "faces") and hasattr(thing, "vertices"))
+
+
+def _surfaces(obstacles) -> list:
+    """The obstacles as a list of surfaces: one Patches or trimesh.Trimesh, a list of them,
+    or a list of polygons (one surface)."""
+    if _is_surface(obstacles):
+        return [obstacles]
+    obstacles = list(obstacles)
+    if not obstacles or all(_is_surface(o) for o in obstacles):
+        return obstacles
+    return [obstacles]
 
 
 def _polygons(surface, what):
@@ -87,5 +129,6 @@ def _polygons(surface, what):
     return polygons
 
 
-__all__ = ["form_factors", "view_factor", "get_method", "METHODS", "FormFactorMethod",
+__all__ = ["form_factors", "view_factor", "ViewFactor", "get_method", "METHODS",
+           "FormFactorMethod",
            "FormFactorError", "FormFactors"]

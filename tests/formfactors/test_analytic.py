@@ -124,7 +124,7 @@ def test_view_factor_between_surfaces_and_its_errors():
     assert view_factor(quarters, [upper]) == pytest.approx(cf.parallel_rectangles(1, 1, 1),
                                                            rel=1e-12)
     with pytest.raises(FormFactorError, match="ignores occlusion"):
-        view_factor([lower], [upper], obstacles=[lower + [0, 0, 0.5]])
+        view_factor([lower], [upper], obstacles=[lower + [0, 0, 0.5]], method="analytic")
 
 
 def test_unknown_methods_and_knobs_list_the_valid_ones():
