@@ -7,6 +7,7 @@ import inspect
 
 from .errors import (FileError, FormFactorError, MaterialError, MemoryShortError, MeshError,
                      ProsimError, RenderError, SceneError, SceneFileError, SolverError)
+from .export import export
 from .formfactors import form_factors, view_factor
 from .materials import Material
 from .patches import make_patches
@@ -42,7 +43,8 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
 
 
 __version__ = "0.1.0"
-__all__ = ["load_scene", "make_patches", "form_factors", "view_factor", "solve", "render", "Scene",
+__all__ = ["load_scene", "make_patches", "form_factors", "view_factor", "solve", "render",
+           "export", "Scene",
            "Patches", "FormFactors", "Solution", "Camera", "Material",
            "ProsimError", "SceneError", "SceneFileError", "MaterialError", "MeshError",
            "FormFactorError", "SolverError", "FileError", "RenderError", "MemoryShortError"]

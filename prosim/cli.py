@@ -116,6 +116,7 @@ def cmd_run(args):
     run(args.scene, args.out, method=args.method or "hemicube", solver=args.solver,
         patch_size=args.patch_size, params=_params(args.param), knobs=_params(args.knob, "-k"),
         force=args.force, adaptive=args.adaptive, budget=args.budget, accuracy=args.accuracy,
+        export=args.export,
         criterion=args.criterion or "max", max_steps=args.max_steps,
         hierarchical=args.hierarchical)
 
@@ -204,6 +205,9 @@ def main(argv=None):
                    help="with --adaptive: keep the worst change between neighbouring "
                    "elements under THRESHOLD (max, the default), or each element's share of "
                    "the RMS error (rms)")
+    r.add_argument("--export", default="", metavar="FORMATS",
+                   help="also write the solution as solution.FORMAT for other viewers, "
+                   "comma-separated: ply, glb (glTF), vtp (ParaView), obj")
     trade = r.add_mutually_exclusive_group()
     trade.add_argument("--budget", type=float, default=None, metavar="SECONDS",
                        help="choose the form-factor method and knobs predicted most accurate "

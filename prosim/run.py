@@ -28,6 +28,8 @@ from . import interrupts
 from .adaptive import CRITERIA, refine
 from .bounds import Knob, check_knobs
 from .errors import MeshError, ProsimError, SolverError
+from .export import FORMATS as EXPORT_FORMATS
+from .export import export as export_solution
 from .files import FolderClaim, checksum_table, temporary_name, write_text
 from .formfactors import form_factors, get_method
 from .hierarchical import KNOBS as HIERARCHICAL_KNOBS
@@ -49,7 +51,7 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         progress: bool = True, size=(800, 600), adaptive: float | bool | None = None,
         budget: float | None = None, accuracy: float | None = None,
         criterion: str = "max", max_steps: int = 10_000,
-        hierarchical: float | bool | None = None) -> dict:
+        hierarchical: float | bool | None = None, export=()) -> dict:
     """Run the pipeline on a scene and write the pictures and report into ``out``.
 
     Parameters
@@ -81,6 +83,9 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
         Instead of ``method`` and ``knobs``: the form-factor setting predicted most accurate
         within ``budget`` seconds, or fastest to an RMS error of ``accuracy``, from the
         measured trade (:func:`prosim.trade.choose`); the report says what it chose and why.
+    export : sequence of str, optional
+        Formats to write the solution in as well, as ``solution.FORMAT`` (``"ply"``,
+        ``"glb"``, ``"vtp"``, ``"obj"``; see :mod:`prosim.export`).
 
     Returns
     -------
@@ -90,15 +95,17 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
     """
     _check_names(method, knobs, solver, criterion, budget, accuracy, max_steps,   # before
                  patch_size, adaptive, hierarchical)                             # any work
+    exports = _export_names(export)
+    names = OUTPUTS[:-1] + exports + OUTPUTS[-1:]                      # the report last
     out = Path(out) if out is not None else Path("prosim-out") / Path(str(scene_name)).stem
     with FolderClaim(out):
-        earlier = [name for name in OUTPUTS if (out / name).exists()]
+        earlier = [name for name in names if (out / name).exists()]
         if earlier and not force:
             raise ProsimError(f"{out} already holds a run ({', '.join(earlier)}); give "
                               "another --out, or --force to overwrite it")
         # every output is written under a temporary name; only when all are there do they
         # replace the earlier run's, the report last: an interrupted run leaves those whole
-        parts = {name: temporary_name(out / name) for name in OUTPUTS}
+        parts = {name: temporary_name(out / name) for name in names}
         try:
             stages: dict[str, tuple[float, int | None]] = {}
 
@@ -120,21 +127,40 @@ def run(scene_name, out=None, method: str = "hemicube", solver: str = "auto",
                 render(solution, filename=parts["flat_wireframe.png"], shading="flat",
                        wireframe=True, size=size)
                 convergence_plot(solution, parts["convergence.png"], "residual")
+                for name in exports:
+                    export_solution(solution, parts[name])
 
             stage("render", pictures)
-            written = {name: parts[name] for name in OUTPUTS if name != "report.md"}
+            written = {name: parts[name] for name in names if name != "report.md"}
             write_text(parts["report.md"], _report(scene, patches, F, solution, stages,
                                                    refined, choice, checksum_table(written),
                                                    links))
-            for name in OUTPUTS:
+            for name in names:
                 os.replace(parts[name], out / name)
         finally:
             for part in parts.values():
                 part.unlink(missing_ok=True)
     if progress:
-        print(f"wrote {out}/: {', '.join(OUTPUTS)}")
-    return {"folder": out, "files": {name: out / name for name in OUTPUTS}, "stages": stages,
+        print(f"wrote {out}/: {', '.join(names)}")
+    return {"folder": out, "files": {name: out / name for name in names}, "stages": stages,
             "solution": solution}
+
+
+def _export_names(export) -> tuple[str, ...]:
+    """("solution.glb", ...) for ``export`` ("glb", ...), or a ProsimError naming a format
+    that is not one (before any work)."""
+    if isinstance(export, str):
+        export = [part for part in export.split(",") if part.strip()]
+    names = []
+    for fmt in export:
+        fmt = fmt.strip().lower().lstrip(".")
+        if f".{fmt}" not in EXPORT_FORMATS:
+            known = ", ".join(f[1:] for f in EXPORT_FORMATS)
+            raise ProsimError(f"cannot export to {fmt!r}; give some of {known}, e.g. "
+                              "--export glb,vtp")
+        if f"solution.{fmt}" not in names:
+            names.append(f"solution.{fmt}")
+    return tuple(names)
 
 
 # the numbers a run takes beside the method's and solver's knobs

@@ -29,7 +29,7 @@ LAYERS = [
     ("solvers",),
     ("adaptive", "hierarchical"),
     ("render",),
-    ("trade", "design", "compare"),
+    ("trade", "design", "compare", "export"),
     ("bench", "run", "lessons"),
     ("helptext",),
     ("cli",),

@@ -93,3 +93,22 @@ def test_the_solver_may_be_given_more_steps_from_the_command_line(tmp_path, caps
     assert not out.exists()
     assert main([*args, "--max-steps", "500"]) == 0
     assert "NOT converged" not in (out / "report.md").read_text()
+
+
+def test_run_exports_the_solution_in_the_formats_asked_and_lists_them(tmp_path, capsys):
+    import pyvista as pv
+
+    out = tmp_path / "furnace"
+    assert main(["run", "furnace", "--out", str(out), "-k", "resolution=16",
+                 "--export", "glb,vtp"]) == 0
+    report = (out / "report.md").read_text()
+    for name in ("solution.glb", "solution.vtp"):
+        assert (out / name).stat().st_size > 0 and name in report      # with its checksum
+    mesh = pv.read(out / "solution.vtp")
+    from prosim.records import Solution
+    saved = Solution.load(out / "solution.npz")
+    assert mesh.n_cells == saved.patches.n
+    assert abs(mesh.cell_data["radiosity"] - saved.radiosity).max() == 0.0
+    assert main(["run", "furnace", "--out", str(tmp_path / "x"), "--export", "stl"]) == 2
+    assert "cannot export to 'stl'" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
