@@ -24,7 +24,32 @@ import numpy as np
 
 from ..errors import SceneError
 from ..materials import Material
-from .tessellate import tessellate
+from .tessellate import check_watertight, tessellate
+
+
+@dataclass(frozen=True)
+class TriangleMesh:
+    """A closed triangle mesh as a CSG leaf's shape (:func:`prosim.scene.from_mesh` makes
+    them): its triangles in groups, each group one "face" of the leaf for the material rule
+    (``Body.face_materials`` by group index).
+
+    Attributes
+    ----------
+    vertices : (v, 3) float
+    triangles : (t, 3) int
+    group : (t,) int
+        Each triangle's group, 0 .. len(group_names) - 1.
+    group_names : tuple of str
+    """
+
+    vertices: np.ndarray
+    triangles: np.ndarray
+    group: np.ndarray
+    group_names: tuple
+
+    def faces(self) -> list:
+        """One entry per group (what ``len(shape.faces())`` counts for a build123d solid)."""
+        return list(self.group_names)
 
 
 class Body:
@@ -32,7 +57,7 @@ class Body:
 
     Parameters
     ----------
-    shape : build123d Solid, Part or Compound of solids
+    shape : build123d Solid, Part or Compound of solids, or a TriangleMesh
     material : Material
     name : str, optional
         Shown in reports and error messages; defaults to the shape's class name.
@@ -42,7 +67,8 @@ class Body:
         if isinstance(shape, Body):
             raise SceneError("Body(shape, ...) takes a build123d shape; to rename or repaint a "
                              "body use body.named(...) or body.painted(...)")
-        if not hasattr(shape, "faces") or not hasattr(shape, "wrapped"):
+        if not isinstance(shape, TriangleMesh) and (not hasattr(shape, "faces") or
+                                                    not hasattr(shape, "wrapped")):
             raise SceneError(f"Body {name!r}: {shape!r} is not a build123d shape; build it with "
                              "build123d, e.g. Box(1, 1, 1)")
         if not isinstance(material, Material):
@@ -89,6 +115,9 @@ class Body:
     def moved(self, location) -> "Body":
         """The same body placed by a build123d Location (Pos, Rot or their product)."""
         if self.op is None:
+            if isinstance(self.shape, TriangleMesh):
+                raise SceneError(f"Body {self.name!r} is a mesh: place it in the mesh file (or "
+                                 "with trimesh's apply_transform) before from_mesh")
             return self._leaf_copy(shape=location * self.shape)
         return Body._combine(self.op, [c.moved(location) for c in self.children], self.name)
 
@@ -190,7 +219,12 @@ def to_manifold(body: Body, tolerance: float, table: FaceTable):
     import manifold3d as mf
 
     if body.op is None:
-        vertices, triangles, face = tessellate(body.shape, tolerance, body.name)
+        if isinstance(body.shape, TriangleMesh):
+            vertices, triangles, face = body.shape.vertices, body.shape.triangles, \
+                body.shape.group
+            check_watertight(vertices, triangles, body.name)
+        else:
+            vertices, triangles, face = tessellate(body.shape, tolerance, body.name)
         # an inside-out solid (negative signed volume) is turned right way out
         v = vertices[triangles]
         signed_volume = np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum() / 6

@@ -10,6 +10,7 @@ from pathlib import Path
 from ..errors import SceneError
 from ..records import Scene
 from .environment import Environment
+from .meshes import MESH_SUFFIXES, STEP_SUFFIXES, groups
 from .toml_format import environment_from_toml
 
 SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
@@ -50,8 +51,14 @@ def resolve(name_or_path) -> Path:
     if path.suffix in (".py", ".toml") or path.exists():
         if not path.is_file():
             raise SceneError(f"scene file {str(path)!r} does not exist")
+        if path.suffix.lower() in MESH_SUFFIXES + STEP_SUFFIXES:
+            raise SceneError(f"{path} is a model without materials: write a .toml scene "
+                             f"beside it with mesh = {path.name!r} and a [materials.NAME] "
+                             f"table for each of its groups ({_group_names(path)}), and "
+                             "run that (prosim.scene.from_mesh does the same from Python)")
         if path.suffix not in (".py", ".toml"):
-            raise SceneError(f"scene file {str(path)!r}: PROSIM reads .py and .toml scene files")
+            raise SceneError(f"scene file {str(path)!r}: PROSIM reads .py and .toml scene "
+                             "files, and meshes through them (mesh = \"file.obj\")")
         return path
     scenes = available_scenes()
     if str(name_or_path) not in scenes:
@@ -62,6 +69,16 @@ def resolve(name_or_path) -> Path:
                          f"{', '.join(scenes)} (see `prosim scenes`), or give a path to a .py "
                          "or .toml file")
     return scenes[str(name_or_path)]
+
+
+def _group_names(path: Path) -> str:
+    """The groups of a mesh file, for the message that asks for their materials."""
+    if path.suffix.lower() in STEP_SUFFIXES:
+        return "its solids, by label"
+    try:
+        return ", ".join(repr(n) for n in dict.fromkeys(g for g, _, _ in groups(path, path.stem)))
+    except SceneError as exc:
+        return f"it cannot be read: {exc}"
 
 
 def load_environment(name_or_path, **params) -> Environment:

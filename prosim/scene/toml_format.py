@@ -33,6 +33,11 @@ For people who do not write Python (the original PROSIM read a small scene langu
       { cylinder = { radius = 0.03, height = 0.71 }, at = [1.5, 2.2, 0.355] },
     ]
 
+A scene may instead be a mesh or STEP file (:func:`prosim.scene.from_mesh`): ``mesh =
+"model.obj"`` (relative to the TOML file) in place of [enclosure] and [[objects]], with a
+[materials.NAME] table for each of the model's groups (an OBJ's ``usemtl`` names, a glTF's
+geometry names, the file's stem for STL and PLY) and an optional [camera].
+
 A node has one primitive or one boolean, and optionally ``name``, ``material``, ``at``
 (a translation) and ``rotate`` (degrees about x, y, z, applied before ``at``).
 Primitives: ``box = [x, y, z]``, ``sphere = r``, ``cylinder = {radius, height}``,
@@ -76,6 +81,7 @@ from ..errors import MaterialError, SceneError, SceneFileError
 from ..materials import Material
 from ..records import Camera
 from .csg import Body, difference, intersection, pyramid, union
+from .meshes import from_mesh
 from .environment import Environment
 from .toml_lines import Span, TomlLines
 
@@ -101,7 +107,7 @@ PRIMITIVES = ("box", "sphere", "cylinder", "cone", "torus", "wedge", "pyramid")
 BOOLEANS = ("union", "difference", "intersection")
 NODE_KEYS = {"name", "material", "at", "rotate", *PRIMITIVES, *BOOLEANS}
 TOP_KEYS = {"name", "description", "tolerance", "parameters", "materials", "camera",
-            "enclosure", "objects"}
+            "enclosure", "objects", "mesh"}
 MATERIAL_KEYS = ("reflectance", "emission", "transmittance")
 CAMERA_KEYS = ("eye", "target", "up", "fov")
 PRIMITIVE_FIELDS = {  # primitives written as tables: field -> kind of number
@@ -403,6 +409,25 @@ class _Reader:
         except SceneError as exc:
             self.fail(str(exc), span.start)
 
+    def mesh_environment(self, data, materials, name, description, tolerance, top):
+        """``mesh = "FILE"``: the scene is the mesh or STEP file (relative to this one), its
+        groups taking the materials of the same names (:func:`prosim.scene.from_mesh`)."""
+        line = self.line("mesh", top)
+        for key in ("enclosure", "objects"):
+            if key in data:
+                self.fail(f"give mesh = {_show(data['mesh'])} or [{key}], not both: the mesh file "
+                          "is the whole scene", self.table((key,)).start)
+        file = self.string(data["mesh"], "mesh", line)
+        camera = self.camera(data["camera"]) if "camera" in data else None
+        try:
+            environment = from_mesh(self.path.parent / file, materials, name=name, camera=camera,
+                                    tolerance=tolerance)
+        except SceneError as exc:
+            self.fail(f"mesh = {file!r}: {exc}", line)
+        environment.description = description or environment.description
+        environment.parameters = self.params
+        return environment
+
     def environment(self, data: dict, params: dict, text: str) -> Environment:
         if not data:
             self.fail("the file is empty: a scene needs [materials.NAME] tables and an "
@@ -422,6 +447,8 @@ class _Reader:
         tolerance = self.number(data.get("tolerance", 0.01), "tolerance", lines["tolerance"],
                                 TOLERANCE)
         materials = self.materials(data.get("materials"))
+        if "mesh" in data:
+            return self.mesh_environment(data, materials, name, description, tolerance, top)
         if "enclosure" not in data:
             self.fail("the file has no [enclosure] table (the room whose inside is the scene)", 1)
         enclosure = self.node(data["enclosure"], materials, None, "enclosure",
