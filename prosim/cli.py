@@ -256,7 +256,7 @@ def main(argv=None):
                        "them, into bench.json and plots)")
     b.add_argument("what", nargs="?", default="all",
                    choices=["all", "scenes", "formfactors", "solvers", "adaptive", "scaling",
-                            "peers", "hierarchical"],
+                            "peers", "hierarchical", "viewfactors"],
                    help="one bench, or all of them (the default): then also OUT/bench.json "
                    "with the machine's details, and plots")
     b.add_argument("--quick", action="store_true", help="smaller cases, fewer repeats")

@@ -15,6 +15,7 @@ from ..scene.loader import available_scenes, load_scene
 from .adaptive import bench_adaptive, refuse_earlier_pictures
 from .formfactors import bench_formfactors
 from .hierarchical import bench_hierarchical
+from .viewfactors import bench_viewfactors
 from .hierarchical import refuse_earlier_pictures as refuse_earlier_hierarchical
 from .peers import bench_peers
 from .plots import plot_all
@@ -63,7 +64,7 @@ def benches() -> dict:
     """name -> bench function (each prints its figures and returns them)."""
     return {"scenes": bench_scenes, "formfactors": bench_formfactors, "solvers": bench_solvers,
             "adaptive": bench_adaptive, "scaling": bench_scaling, "peers": bench_peers,
-            "hierarchical": bench_hierarchical}
+            "hierarchical": bench_hierarchical, "viewfactors": bench_viewfactors}
 
 
 def machine() -> dict:

@@ -17,6 +17,7 @@ from .hybrid import Hybrid
 from .nishita import Nishita
 from .nusselt import Nusselt
 from .raycast import RayCast
+from .surfaces import RATIO, surface_exchange
 
 METHODS: dict[str, type[FormFactorMethod]] = {
     cls.name: cls for cls in (Analytic, Hemicube, Hybrid, Nishita, Nusselt, RayCast)}
@@ -39,6 +40,9 @@ def form_factors(patches: Patches, method: str | FormFactorMethod = DEFAULT_METH
     transmission factors of the patches that transmit (``back``, see
     :meth:`FormFactorMethod.matrix`)."""
     return get_method(method, **knobs).matrix(patches, progress=progress, back=back)
+
+
+SURFACE_PAIRS = 250_000    # above this many pairs, view_factor("auto") takes the fast path
 
 
 class ViewFactor(float):
@@ -66,7 +70,10 @@ def view_factor(emitter, receiver, obstacles=(), method: str = "auto", **knobs) 
     method : str, default "auto"
         A registered form-factor method, or "auto": ``analytic`` (exact) without obstacles,
         ``nishita`` with them (exact shadows of convex obstacles; it casts rays for the
-        others), each with its default knobs unless ``knobs`` are given.
+        others), each with its default knobs unless ``knobs`` are given. Without obstacles
+        and with more than ``SURFACE_PAIRS`` pairs of polygons, "auto" integrates only the
+        near pairs exactly and the far ones by the kernel at their centroids
+        (:mod:`prosim.formfactors.surfaces`: meshes of 10^4 triangles in seconds).
 
     Returns
     -------
@@ -75,6 +82,8 @@ def view_factor(emitter, receiver, obstacles=(), method: str = "auto", **knobs) 
     """
     parts = [_polygons(emitter, "emitter"), _polygons(receiver, "receiver")]
     parts += [_polygons(o, "obstacle") for o in _surfaces(obstacles)]
+    pairs = len(parts[0]) * len(parts[1])
+    surfaces = method == "auto" and len(parts) == 2 and not knobs and pairs > SURFACE_PAIRS
     if method == "auto":
         method, reason = (("nishita", "obstacles: exact shadows of convex ones, rays for the "
                            "others") if len(parts) > 2 else ("analytic", "no obstacles: exact"))
@@ -92,6 +101,12 @@ def view_factor(emitter, receiver, obstacles=(), method: str = "auto", **knobs) 
     n_e, n_r = len(parts[0]), len(parts[1])
     emit = np.flatnonzero(patches.region < n_e)
     receive = (patches.region >= n_e) & (patches.region < n_e + n_r)
+    if surfaces:
+        exchange, exact = surface_exchange(patches, emit, np.flatnonzero(receive))
+        return ViewFactor(exchange / patches.areas[emit].sum(), chosen.name, knobs,
+                          f"no obstacles, {pairs} pairs: the {exact} nearer than {RATIO:g} "
+                          "times their radii exact, the rest by the kernel at their centroids "
+                          "(prosim.formfactors.surfaces; within 1e-4 measured)")
     rows = np.stack([chosen.row(patches, i) for i in emit])
     areas = patches.areas[emit]
     value = float((areas * rows[:, receive].sum(axis=1)).sum() / areas.sum())
