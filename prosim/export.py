@@ -30,6 +30,7 @@ import numpy as np
 
 from .errors import ProsimError
 from .files import refuse_overwrite, replacing
+from .geometry import split_quads
 from .patches.smoothing import vertex_radiosity
 from .photometry import auto_exposure
 from .records import Solution
@@ -76,20 +77,10 @@ def export(solution: Solution, path, exposure: float | None = None,
     return path
 
 
-def triangles(corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(t, 3) int triangles of (n, 4) corners (a quad as (0, 1, 2) and (0, 2, 3), as
-    :func:`prosim.geometry.polygon_geometry` takes it) and (t,) int the patch of each."""
-    quad = corners[:, 3] >= 0
-    faces = np.concatenate([corners[:, :3], corners[quad][:, [0, 2, 3]]])
-    patch = np.concatenate([np.arange(len(corners)), np.flatnonzero(quad)])
-    order = np.argsort(patch, kind="stable")              # a patch's triangles together
-    return faces[order], patch[order]
-
-
 def _trimesh_bytes(suffix, points, corners, values, colours) -> bytes:
     import trimesh
 
-    faces, _ = triangles(corners)
+    faces, _ = split_quads(corners)
     rgba = np.column_stack([colours, np.full(len(colours), 255, np.uint8)])
     mesh = trimesh.Trimesh(points, faces, vertex_colors=rgba, process=False)
     if suffix == ".ply":

@@ -16,7 +16,7 @@ import numpy as np
 from .errors import MeshError
 
 __all__ = ["union_find", "merge_close_points", "check_polygon", "newell_normal",
-           "plane_coordinates", "is_convex", "polygon_geometry",
+           "plane_coordinates", "is_convex", "split_quads", "polygon_geometry",
            "corner_edges", "polygon_edges", "vertex_polygons", "open_edges",
            "triangle_angles", "quad_aspect_ratios", "mesh_quality"]
 
@@ -148,6 +148,14 @@ def is_convex(polygon: np.ndarray) -> bool:
     after = np.roll(edge, -1, axis=0)
     turn = edge[:, 0] * after[:, 1] - edge[:, 1] * after[:, 0]
     return bool(np.all(turn > -1e-12 * np.abs(turn).max()))
+
+
+def split_quads(corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(t, 3) int triangles of (n, 4) corners (-1 fourth for a triangle), quads split along
+    0-2 as :func:`polygon_geometry` takes them, and (t,) int the polygon of each."""
+    quad = corners[:, 3] >= 0
+    return (np.concatenate([corners[:, :3], corners[quad][:, [0, 2, 3]]]),
+            np.concatenate([np.arange(len(corners)), np.flatnonzero(quad)]))
 
 
 def polygon_geometry(vertices: np.ndarray, corners: np.ndarray):

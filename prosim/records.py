@@ -401,12 +401,7 @@ class Patches:
     # ---- conversions --------------------------------------------------------------
     def triangulated(self) -> tuple[np.ndarray, np.ndarray]:
         """(t, 3) int triangles (quads split along 0-2) and (t,) int patch index of each."""
-        c = self.corners
-        quad = self.is_quad
-        first = c[:, :3]
-        second = c[quad][:, [0, 2, 3]]
-        return (np.concatenate([first, second]),
-                np.concatenate([np.arange(self.n), np.flatnonzero(quad)]))
+        return geometry.split_quads(self.corners)
 
     def to_trimesh(self):
         """A trimesh.Trimesh (quads split in two); ``metadata['patch']`` maps faces to patches."""

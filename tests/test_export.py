@@ -6,7 +6,8 @@ import trimesh
 
 from prosim import Material, solve
 from prosim.errors import ProsimError
-from prosim.export import export, triangles
+from prosim.export import export
+from prosim.geometry import split_quads
 from prosim.formfactors import form_factors
 from prosim.patches.smoothing import vertex_radiosity
 from prosim.photometry import auto_exposure
@@ -43,7 +44,7 @@ def test_ply_and_glb_carry_the_colours_and_the_raw_radiosity(solution, tmp_path)
     raw = ply.metadata["_ply_raw"]["vertex"]["data"]
     back = np.stack([raw[f"radiosity_{b}"] for b in "rgb"], axis=1)
     assert np.allclose(back, values, rtol=1e-6)
-    assert np.array_equal(ply.faces, triangles(corners)[0])
+    assert np.array_equal(ply.faces, split_quads(corners)[0])
     glb = trimesh.load(export(solution, tmp_path / "a.glb"), process=False, force="mesh")
     assert np.array_equal(glb.visual.vertex_colors[:, :3], colours)
     assert np.allclose(glb.vertex_attributes["_RADIOSITY"], values, rtol=1e-6)

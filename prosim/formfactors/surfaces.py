@@ -33,6 +33,7 @@ GAUSS_RATIO = 16.0    # from there to this, by a 2 x 2 Gauss rule on each patch;
 GAUSS_ORDER = 2       # the kernel at the centroids
 BLOCK = 2_000_000     # pairs per block of the kernel sum (bounds the (rows, m, 3) arrays)
 EXACT_BATCH = 200_000  # pairs per call of the exact integral
+GAUSS_BATCH = 50_000   # pairs per batch of the Gauss rule (bounds the (k, 4, 4, 3) arrays)
 
 
 def surface_exchange(patches: Patches, emit, receive, ratio: float = RATIO) -> tuple:
@@ -82,8 +83,8 @@ def surface_exchange(patches: Patches, emit, receive, ratio: float = RATIO) -> t
         a, b = i[row], receive[col]
         sees, whole = facing(patches, a, b)
         total += _gauss_exchange(points, weights, normal, area, a[whole], b[whole])
-        a, b = np.r_[a[sees & ~whole], i[np.nonzero(~distant & (clear | maybe))[0]]], \
-            np.r_[b[sees & ~whole], receive[np.nonzero(~distant & (clear | maybe))[1]]]
+        row, col = np.nonzero(~distant & (clear | maybe))
+        a, b = np.r_[a[sees & ~whole], i[row]], np.r_[b[sees & ~whole], receive[col]]
         for start in range(0, len(a), EXACT_BATCH):   # near, or crossing: exactly
             values, _ = unoccluded_exchange(patches, a[start:start + EXACT_BATCH],
                                             b[start:start + EXACT_BATCH])
@@ -102,8 +103,8 @@ def _gauss_exchange(points, weights, normal, area, i, j) -> float:
     """Sum over the pairs (i[k], j[k]) of A_i F_ij by the product Gauss rule (points (n,
     q, 3), weights (n, q) summing to 1), for pairs wholly in front of each other."""
     total = 0.0
-    for lo in range(0, len(i), EXACT_BATCH // 4):
-        a, b = i[lo:lo + EXACT_BATCH // 4], j[lo:lo + EXACT_BATCH // 4]
+    for lo in range(0, len(i), GAUSS_BATCH):
+        a, b = i[lo:lo + GAUSS_BATCH], j[lo:lo + GAUSS_BATCH]
         d = points[b][:, None, :, :] - points[a][:, :, None, :]              # (k, q, q, 3)
         h_i = np.einsum("kpqx,kx->kpq", d, normal[a])
         h_j = -np.einsum("kpqx,kx->kpq", d, normal[b])
