@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 
-from . import bench
+from . import bench, site
 from .compare import compare
 from .design.command import design
 from .errors import ProsimError
@@ -135,8 +135,12 @@ def cmd_design(args):
 
 def cmd_lessons(args):
     if args.action == "copies":
-        for path in write_student_copies(args.out, force=args.force):
+        for path in write_student_copies(args.out or "lessons-student", force=args.force):
             print(f"wrote {path}")
+        return
+    if args.action == "build":
+        pages = site.build(args.out or "lessons-site", args.names, force=args.force)
+        print(f"wrote {len(pages)} pages; open {pages[0]}")
         return
     for lesson in lessons():
         if not args.names or any(name in lesson.stem for name in args.names):
@@ -244,13 +248,17 @@ def main(argv=None):
     d.add_argument("--out", default=None, help="output folder (default prosim-out/design-SCENE)")
     d.add_argument("--force", action="store_true", help="overwrite an earlier design")
     d.set_defaults(func=cmd_design)
-    lesson = sub.add_parser("lessons", help="run the lessons, or write student copies")
-    lesson.add_argument("action", choices=["run", "copies"],
+    lesson = sub.add_parser("lessons", help="run the lessons, write student copies, or build "
+                            "the course site")
+    lesson.add_argument("action", choices=["run", "copies", "build"],
                         help="run: execute them (a failing cell stops with its traceback); "
-                        "copies: student copies, solutions taken out, into --out")
-    lesson.add_argument("names", nargs="*", help="run only the lessons whose names hold these")
-    lesson.add_argument("--out", default="lessons-student", help="folder for student copies")
-    lesson.add_argument("--force", action="store_true", help="overwrite earlier copies")
+                        "copies: student copies, solutions taken out, into --out; "
+                        "build: run them and write the course as a static HTML site into "
+                        "--out (open its index.html; it fetches nothing from elsewhere)")
+    lesson.add_argument("names", nargs="*", help="only the lessons whose names hold these")
+    lesson.add_argument("--out", default=None, help="folder for student copies (default "
+                        "lessons-student) or the site (default lessons-site)")
+    lesson.add_argument("--force", action="store_true", help="overwrite earlier copies or site")
     lesson.set_defaults(func=cmd_lessons)
     b = sub.add_parser("bench", help="benchmarks that print figures (with no name: all of "
                        "them, into bench.json and plots)")

@@ -31,7 +31,7 @@ LAYERS = [
     ("render",),
     ("trade", "design", "compare", "export"),
     ("bench", "run", "lessons"),
-    ("helptext",),
+    ("helptext", "site"),
     ("cli",),
     ("prosim",),            # the package itself: the public API, re-exported
 ]

@@ -9,8 +9,10 @@ from prosim.lessons import FOLDER, execute, lessons, read, student_copy, write_s
 
 
 @pytest.mark.parametrize("lesson", lessons(), ids=lambda p: p.stem)
-def test_every_lesson_runs_with_its_solutions(lesson):
-    execute(lesson)          # a failing cell raises with its traceback
+def test_every_lesson_runs_with_its_solutions(lesson, executed_lessons):
+    notebook = read(lesson)
+    execute(lesson, notebook=notebook)          # a failing cell raises with its traceback
+    executed_lessons[lesson.stem] = notebook
 
 
 def test_a_student_copy_has_no_solutions_and_fails_its_first_check(tmp_path):

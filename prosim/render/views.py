@@ -133,7 +133,7 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
                           "prosim.solve(patches, ...) or load a saved one with Solution.load")
     if shading not in SHADINGS:
         raise RenderError(f"shading is {shading!r}; one of {', '.join(SHADINGS)}")
-    values, paint = _painting(solution, quantity, exposure)
+    values, paint = painting(solution, quantity, exposure)
     series = [values] if radiosities is None else [np.asarray(r, float) for r in radiosities]
     if radiosities is not None and not (isinstance(quantity, str) and quantity == "radiosity"):
         raise RenderError("radiosities per frame are drawn as radiosity; leave quantity alone")
@@ -157,9 +157,9 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
         # under it, the same surface shaded linearly and pushed back a little: where a quad's
         # grid meets a triangle's plain edge (a T-junction) rasterisation can leave a pixel
         # open, and this shows through there instead of the background
-        base_points, base_cells, _ = _linear_mesh(patches, values)
+        base_points, base_cells, _ = linear_mesh(patches, values)
         base = pv.PolyData(base_points, faces=base_cells)
-        meshes.append((base, "point", lambda v: _linear_mesh(patches, v)[2]))
+        meshes.append((base, "point", lambda v: linear_mesh(patches, v)[2]))
     else:
         mesh = patches.to_pyvista()
         meshes.append((mesh, "cell", lambda v: v))
@@ -195,7 +195,7 @@ IRRADIANCE_MAP = "inferno"
 TOP_PERCENTILE = 98
 
 
-def _painting(solution: Solution, quantity, exposure):
+def painting(solution: Solution, quantity, exposure):
     """The per-patch values to interpolate, (n, k), and how to turn them into what pyvista
     draws: display colours (radiosity) or one scalar for a colour map (the others)."""
     if not isinstance(quantity, str):
@@ -258,7 +258,7 @@ def _default_camera(patches: Patches) -> Camera:
     return default_camera(patches.vertices)
 
 
-def _linear_mesh(patches: Patches, values: np.ndarray):
+def linear_mesh(patches: Patches, values: np.ndarray):
     """The patches with vertex values (the card interpolates linearly): points (m, 3),
     pyvista cells, values (m, k)."""
     points, corners, vertex_values = vertex_radiosity(patches, values)
