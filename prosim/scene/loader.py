@@ -10,7 +10,7 @@ from pathlib import Path
 from ..errors import SceneError
 from ..records import Scene
 from .environment import Environment
-from .meshes import MESH_SUFFIXES, STEP_SUFFIXES, groups
+from .meshes import MESH_SUFFIXES, STEP_SUFFIXES, from_mesh, groups, mtl_materials
 from .toml_format import environment_from_toml
 
 SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
@@ -51,12 +51,7 @@ def resolve(name_or_path) -> Path:
     if path.suffix in (".py", ".toml") or path.exists():
         if not path.is_file():
             raise SceneError(f"scene file {str(path)!r} does not exist")
-        if path.suffix.lower() in MESH_SUFFIXES + STEP_SUFFIXES:
-            raise SceneError(f"{path} is a model without materials: write a .toml scene "
-                             f"beside it with mesh = {path.name!r} and a [materials.NAME] "
-                             f"table for each of its groups ({_group_names(path)}), and "
-                             "run that (prosim.scene.from_mesh does the same from Python)")
-        if path.suffix not in (".py", ".toml"):
+        if path.suffix.lower() not in (".py", ".toml") + MESH_SUFFIXES + STEP_SUFFIXES:
             raise SceneError(f"scene file {str(path)!r}: PROSIM reads .py and .toml scene "
                              "files, and meshes through them (mesh = \"file.obj\")")
         return path
@@ -69,6 +64,25 @@ def resolve(name_or_path) -> Path:
                          f"{', '.join(scenes)} (see `prosim scenes`), or give a path to a .py "
                          "or .toml file")
     return scenes[str(name_or_path)]
+
+
+def _model(path: Path, params) -> Environment:
+    """A mesh file run as a scene: an OBJ whose MTL gives every group a Kd; any other
+    model is an error naming its groups and the TOML scene that gives them materials."""
+    if params:
+        raise SceneError(f"{path.name} is a model, which takes no parameters; got "
+                         f"{sorted(params)}")
+    named = mtl_materials(path) if path.suffix.lower() == ".obj" else {}
+    names = _group_names(path)
+    if named and path.suffix.lower() == ".obj":
+        wanted = list(dict.fromkeys(g for g, _, _ in groups(path, path.stem)))
+        if all(g in named for g in wanted):
+            return from_mesh(path, {g: named[g] for g in wanted})
+        names += f" (its MTL gives no Kd for {[g for g in wanted if g not in named]})"
+    raise SceneError(f"{path} is a model without materials: write a .toml scene beside it "
+                     f"with mesh = {path.name!r} and a [materials.NAME] table for each of its "
+                     f"groups ({names}), and run that (prosim.scene.from_mesh does the same "
+                     "from Python; an OBJ whose MTL gives every group a Kd runs as it is)")
 
 
 def _group_names(path: Path) -> str:
@@ -86,6 +100,8 @@ def load_environment(name_or_path, **params) -> Environment:
     path = resolve(name_or_path)
     if path.suffix == ".toml":
         return environment_from_toml(path, **params)
+    if path.suffix.lower() in MESH_SUFFIXES + STEP_SUFFIXES:
+        return _model(path, params)
     spec = importlib.util.spec_from_file_location(f"prosim_scene_{path.stem}", path)
     module = importlib.util.module_from_spec(spec)
     try:

@@ -59,6 +59,32 @@ def from_mesh(source, materials: Material | Mapping[str, Material], name: str | 
                        description=f"from {source if isinstance(source, (str, Path)) else label}")
 
 
+def mtl_materials(path) -> dict[str, Material]:
+    """The materials an OBJ file's ``mtllib`` libraries give its groups: ``Kd`` as the
+    reflectance, ``Ke`` (where above zero) as the emission, per band; read by trimesh's MTL
+    parser from the text, at full precision (a loaded mesh keeps Kd only as 8-bit colour).
+    Transmission (``Tf``, ``d``) is not read: a group that should transmit needs a TOML
+    scene. Groups without ``Kd``, or libraries that are missing, give no entry."""
+    from trimesh.exchange.obj import parse_mtl
+
+    path = Path(path)
+    found = {}
+    for line in path.read_text(errors="replace").splitlines():
+        if line.split()[:1] != ["mtllib"]:
+            continue
+        library = path.parent / line.split(None, 1)[1].strip()
+        if not library.is_file():
+            continue
+        for name, entry in parse_mtl(library.read_text(errors="replace")).items():
+            kd = entry.get("kd")
+            if kd is None:
+                continue
+            ke = [float(x) for x in entry.get("ke", [0.0])]
+            found[name] = Material(name, reflectance=kd,
+                                   emission=ke if max(ke) > 0 else 0.0)
+    return found
+
+
 def groups(source, label: str) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """(group name, vertices (v, 3), triangles (t, 3)) per group, transforms applied."""
     import trimesh

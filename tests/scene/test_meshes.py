@@ -115,15 +115,30 @@ def test_toml_and_the_command_line(tmp_path, capsys):
     scene = load_scene(toml)
     assert scene.name == "room" and {m.name for m in scene.materials} == {"floor", "walls",
                                                                           "lamp"}
+    (tmp_path / "room.mtl").write_text(MTL.replace("newmtl lamp\nKd 1 1 1\n", "newmtl lamp\n"))
     assert main(["run", str(tmp_path / "room.obj"), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert "mesh = 'room.obj'" in err
+    assert "mesh = 'room.obj'" in err and "no Kd for ['lamp']" in err
     assert all(f"'{group}'" in err.split("groups (")[1] for group in ("floor", "walls", "lamp"))
     assert main(["run", str(toml), "--out", str(tmp_path / "o"), "-k", "resolution=16"]) == 0
     toml.write_text('mesh = "room.obj"\n[materials.floor]\nreflectance = 0.5\n')
     with pytest.raises(SceneError,
                        match=r"room.toml:1: mesh = 'room.obj': .*no material.*\[materials.NAME\]"):
         load_scene(toml)
+
+
+def test_an_obj_whose_mtl_gives_every_group_kd_runs_as_it_is(tmp_path):
+    (tmp_path / "room.obj").write_text(OBJ)
+    (tmp_path / "room.mtl").write_text(MTL.replace("Kd 1 1 1", "Kd 0 0 0\nKe 5 4 3"))
+    scene = load_scene(tmp_path / "room.obj")
+    lamp = next(m for m in scene.materials if m.name == "lamp")
+    walls = next(m for m in scene.materials if m.name == "walls")
+    assert np.allclose(lamp.emission, [5, 4, 3]) and np.allclose(walls.reflectance, 0.7)
+    assert np.allclose(walls.emission, 0)
+    assert main(["run", str(tmp_path / "room.obj"), "--out", str(tmp_path / "o"),
+                 "-k", "resolution=16"]) == 0
+    with pytest.raises(SceneError, match="takes no parameters"):
+        load_scene(tmp_path / "room.obj", size=2)
 
 
 def test_open_meshes_and_other_files_are_refused(tmp_path):
