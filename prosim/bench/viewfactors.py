@@ -4,14 +4,22 @@ pyviewfactor, in one run.
 Cases in the manner of OpenViewFactor's verification suite, each at growing mesh sizes:
 parallel unit plates a unit apart and perpendicular ones sharing an edge (Howell C-11 and
 C-14), coaxial discs of radii 1 and 0.5 at 0.8 (their 96-gons' own contour integral, taken
-whole, is the reference: the meshes are those polygons exactly), and a sphere of radius
-0.5 inside a concentric one of radius 1 (a convex body sees only its enclosure: F = 1,
-whatever the faceting). PROSIM's :func:`prosim.formfactors.view_factor` takes its default
-``method="auto"``, which beyond ``SURFACE_PAIRS`` pairs integrates the near pairs exactly
-and the far ones by Gauss and centroid rules (:mod:`prosim.formfactors.surfaces`).
+whole, is the reference: the meshes are those polygons exactly), coaxial cylinders of
+radii 0.5 and 1 and length 1 as 96-sided prisms, from the inner one's outside to the outer
+one's inside (the reference: the prisms' 96 facets each taken whole, exactly; they are
+within 7.4e-5 of the smooth cylinders' closed form,
+:func:`prosim.formfactors.closed_forms.coaxial_cylinders`), a sphere of radius 0.5 inside a
+concentric one of radius 1 (a convex body sees only its enclosure: F = 1, whatever the
+faceting), and a blocked pair: the parallel plates with an opaque square of side sqrt(0.2)
+midway between them (:func:`prosim.formfactors.closed_forms.squares_shaded_midway`; a side
+of no simple ratio, so that no ray between the meshes' regular points grazes its edge).
+PROSIM's :func:`prosim.formfactors.view_factor` takes its default ``method="auto"``, which
+beyond ``SURFACE_PAIRS`` pairs integrates the near pairs exactly and the far ones by Gauss
+and centroid rules, with shadow rays where there are obstacles
+(:mod:`prosim.formfactors.surfaces`); below it, ``analytic`` (``nishita`` with obstacles).
 pyviewfactor (``pip install -e ".[peers]"``), where installed, computes the same pairs
 (its matrix over both meshes, so four times the pairs between them) on the smaller
-sizes.
+sizes, without obstacles (its matrix has none to give).
 
 Printed per case and size: triangles per surface, the factor, its error against the
 reference, seconds (median of ``REPEATS``), and pyviewfactor's factor, error and seconds.
@@ -33,6 +41,9 @@ from ..records import Patches
 PLATES, QUICK_PLATES = (10, 24, 40, 71), (10, 24)      # squares a side: 2 n^2 triangles
 RINGS, QUICK_RINGS = (4, 8, 16), (4,)                  # rings of each 96-gon disc
 SPHERES, QUICK_SPHERES = (2, 3, 4), (2,)               # icosphere subdivisions
+ROWS, QUICK_ROWS = (4, 26, 52), (4,)                   # rows along each cylinder facet
+SIDES = 96                                             # of the prisms (cylinders, discs)
+SHADE = 0.2 ** 0.5                                     # side of the midway square
 PEER_LIMIT = 1_200             # triangles per surface pyviewfactor is run up to
 REPEATS = 3
 GREY = Material("grey", reflectance=0.5)
@@ -80,21 +91,57 @@ def sphere(radius: float, subdivisions: int, inward: bool) -> list[np.ndarray]:
     return list(np.asarray(mesh.vertices)[faces])
 
 
+def prism(radius: float, rows: int, outward: bool, sides: int = SIDES) -> list[np.ndarray]:
+    """The side of a regular prism about the z axis from z = 0 to 1, its corners on the
+    circle of ``radius``: each facet cut into ``rows`` rectangles along the axis, each of two
+    triangles (``rows`` 0: the facets whole), facing out or in."""
+    t = 2 * np.pi * np.arange(sides + 1) / sides
+    ring = np.stack([radius * np.cos(t), radius * np.sin(t)], axis=1)
+    out = []
+    for k in range(sides):
+        a, b = ring[k], ring[k + 1]
+        if not outward:
+            a, b = b, a
+        facet = (lambda u, v, a=a, b=b: (*(a + u * (b - a)), v))
+        if rows == 0:
+            out.append(np.array([facet(0, 0), facet(1, 0), facet(1, 1), facet(0, 1)], float))
+            continue
+        g = np.linspace(0, 1, rows + 1)
+        for lo, hi in zip(g[:-1], g[1:]):
+            p = [facet(0, lo), facet(1, lo), facet(1, hi), facet(0, hi)]
+            out += [np.array([p[0], p[1], p[2]], float), np.array([p[0], p[2], p[3]], float)]
+    return out
+
+
 def cases(quick: bool):
-    """(case, size label, emitter polygons, receiver polygons, reference)."""
-    for n in (QUICK_PLATES if quick else PLATES):
+    """(case, size label, emitter polygons, receiver polygons, obstacle polygons,
+    reference)."""
+    plates = QUICK_PLATES if quick else PLATES
+    for n in plates:
         floor = plate(n, lambda u, v: (u, v, 0))
-        yield ("parallel plates", f"n={n}", floor, plate(n, lambda u, v: (v, u, 1.0)),
+        yield ("parallel plates", f"n={n}", floor, plate(n, lambda u, v: (v, u, 1.0)), [],
                cf.parallel_rectangles(1, 1, 1))
-        yield ("perpendicular plates", f"n={n}", floor, plate(n, lambda u, v: (v, 0, u)),
+        yield ("perpendicular plates", f"n={n}", floor, plate(n, lambda u, v: (v, 0, u)), [],
                cf.perpendicular_rectangles(1, 1, 1))
-    lower, upper = regular(1.0, 96, 0.0, True), regular(0.5, 96, 0.8, False)
-    whole = polygon_to_polygon(lower[None], upper[None])[0] / (48 * np.sin(2 * np.pi / 96))
+    lower, upper = regular(1.0, SIDES, 0.0, True), regular(0.5, SIDES, 0.8, False)
+    whole = polygon_to_polygon(lower[None], upper[None])[0] / (
+        SIDES / 2 * np.sin(2 * np.pi / SIDES))
     for rings in (QUICK_RINGS if quick else RINGS):
-        yield ("coaxial discs", f"rings={rings}", disc(lower, rings), disc(upper, rings), whole)
+        yield ("coaxial discs", f"rings={rings}", disc(lower, rings), disc(upper, rings), [],
+               whole)
+    facets = float(view_factor(prism(0.5, 0, True), prism(1.0, 0, False), method="analytic"))
+    for rows in (QUICK_ROWS if quick else ROWS):
+        yield ("coaxial cylinders", f"rows={rows}", prism(0.5, rows, True),
+               prism(1.0, rows, False), [], facets)
     for level in (QUICK_SPHERES if quick else SPHERES):
         yield ("sphere in sphere", f"subdiv={level}", sphere(0.5, level, False),
-               sphere(1.0, level, True), 1.0)
+               sphere(1.0, level, True), [], 1.0)
+    low = 0.5 - SHADE / 2
+    shaded = cf.squares_shaded_midway(1.0, SHADE)
+    for n in plates:
+        shade = plate(max(1, n // 4), lambda u, v: (low + SHADE * v, low + SHADE * u, 0.5))
+        yield ("plates shaded midway", f"n={n}", plate(n, lambda u, v: (u, v, 0)),
+               plate(n, lambda u, v: (v, u, 1.0)), shade, shaded)
 
 
 def _pyviewfactor():
@@ -130,11 +177,11 @@ def bench_viewfactors(quick=False) -> list[dict]:
     print(f"{'case':22s} {'size':10s} {'triangles':>9s} {'factor':>10s} {'error':>9s} "
           f"{'s':>7s} {'pyviewfactor':>12s} {'error':>9s} {'s':>7s}", flush=True)
     records = []
-    for case, size, emitter, receiver, reference in cases(quick):
+    for case, size, emitter, receiver, obstacles, reference in cases(quick):
         times = []
         for _ in range(1 if len(emitter) > 5000 else REPEATS):
             start = time.perf_counter()
-            factor = view_factor(emitter, receiver)
+            factor = view_factor(emitter, receiver, obstacles=obstacles)
             times.append(time.perf_counter() - start)
         seconds = statistics.median(times)
         record = {"case": case, "size": size, "triangles": len(emitter),
@@ -142,7 +189,7 @@ def bench_viewfactors(quick=False) -> list[dict]:
                   "error": float(factor) - reference, "seconds": seconds,
                   "method": factor.reason}
         peer = ""
-        if pvf is not None and len(emitter) <= PEER_LIMIT:
+        if pvf is not None and len(emitter) <= PEER_LIMIT and not obstacles:
             value, peer_seconds = _peer(pvf, emitter, receiver)
             record.update({"pyviewfactor": value, "pyviewfactor error": value - reference,
                            "pyviewfactor seconds": peer_seconds})

@@ -17,7 +17,7 @@ from .hybrid import Hybrid
 from .nishita import Nishita
 from .nusselt import Nusselt
 from .raycast import RayCast
-from .surfaces import RATIO, surface_exchange
+from .surfaces import GROUP, RATIO, surface_exchange
 
 METHODS: dict[str, type[FormFactorMethod]] = {
     cls.name: cls for cls in (Analytic, Hemicube, Hybrid, Nishita, Nusselt, RayCast)}
@@ -83,7 +83,7 @@ def view_factor(emitter, receiver, obstacles=(), method: str = "auto", **knobs) 
     parts = [_polygons(emitter, "emitter"), _polygons(receiver, "receiver")]
     parts += [_polygons(o, "obstacle") for o in _surfaces(obstacles)]
     pairs = len(parts[0]) * len(parts[1])
-    surfaces = method == "auto" and len(parts) == 2 and not knobs and pairs > SURFACE_PAIRS
+    surfaces = method == "auto" and not knobs and pairs > SURFACE_PAIRS
     if method == "auto":
         method, reason = (("nishita", "obstacles: exact shadows of convex ones, rays for the "
                            "others") if len(parts) > 2 else ("analytic", "no obstacles: exact"))
@@ -102,11 +102,19 @@ def view_factor(emitter, receiver, obstacles=(), method: str = "auto", **knobs) 
     emit = np.flatnonzero(patches.region < n_e)
     receive = (patches.region >= n_e) & (patches.region < n_e + n_r)
     if surfaces:
-        exchange, exact = surface_exchange(patches, emit, np.flatnonzero(receive))
-        return ViewFactor(exchange / patches.areas[emit].sum(), chosen.name, knobs,
-                          f"no obstacles, {pairs} pairs: the {exact} nearer than {RATIO:g} "
-                          "times their radii exact, the rest by the kernel at their centroids "
-                          "(prosim.formfactors.surfaces; within 1e-4 measured)")
+        obstacles = None
+        if len(parts) > 2:
+            obstacles = Patches.from_polygons([p for part in parts[2:] for p in part], grey,
+                                              name="obstacles")
+        exchange, exact = surface_exchange(patches, emit, np.flatnonzero(receive),
+                                           obstacles=obstacles)
+        seen = ("no obstacles" if obstacles is None else
+                f"{obstacles.n} obstacle patches seen by shadow rays between the centroids, "
+                f"probed for groups of {GROUP} first")
+        return ViewFactor(exchange / patches.areas[emit].sum(), "surfaces", {},
+                          f"{seen}; {pairs} pairs: the {exact} nearer than {RATIO:g} "
+                          "times their radii exact, the rest by Gauss rules or the kernel at "
+                          "their centroids (prosim.formfactors.surfaces; within 1e-4 measured)")
     rows = np.stack([chosen.row(patches, i) for i in emit])
     areas = patches.areas[emit]
     value = float((areas * rows[:, receive].sum(axis=1)).sum() / areas.sum())

@@ -49,6 +49,25 @@ def coaxial_discs(r_from: float, r_to: float, distance: float) -> float:
         return float((X - mp.sqrt(X ** 2 - 4 * (R2 / R1) ** 2)) / 2)
 
 
+def coaxial_cylinders(r_inner: float, r_outer: float, length: float) -> float:
+    """From the outside of a cylinder to the inside of a coaxial one of the same length
+    (the catalogue's entry for a cylinder within a coaxial cylinder, Section C; it gives
+    the factor from the outer to the inner one, F_21, and this is F_12 = F_21 r_2 / r_1 by
+    reciprocity). Tested against faceted prisms, whose exact factors approach it as
+    1 / sides^2."""
+    if not 0 < r_inner < r_outer or length <= 0:
+        raise FormFactorError(f"radii {r_inner!r}, {r_outer!r} and length {length!r}: give "
+                              "0 < r_inner < r_outer and a length above 0")
+    with mp.workdps(DIGITS):
+        R, L = mp.mpf(r_outer) / r_inner, mp.mpf(length) / r_inner
+        A, B = L ** 2 + R ** 2 - 1, L ** 2 - R ** 2 + 1
+        outer_to_inner = 1 / R - 1 / (mp.pi * R) * (
+            mp.acos(B / A) - 1 / (2 * L) * (
+                mp.sqrt((A + 2) ** 2 - (2 * R) ** 2) * mp.acos(B / (R * A))
+                + B * mp.asin(1 / R) - mp.pi * A / 2))
+        return float(R * outer_to_inner)
+
+
 def element_to_rectangle(a: float, b: float, c: float) -> float:
     """B-3: from a differential element to an a x b rectangle parallel to it at distance c,
     the element facing the rectangle, opposite one of its corners."""
@@ -116,3 +135,33 @@ def rectilinear_polygons(poly_i, poly_j) -> float:
                 t1, t2 = (mp.mpf(0), L2) if sigma > 0 else (-L2, mp.mpf(0))
                 total += sigma * (H(s2 - t1) - H(s1 - t1) - H(s2 - t2) + H(s1 - t2))
         return float(total / (2 * mp.pi))
+
+
+def squares_shaded_midway(distance: float, shade: float) -> float:
+    """Between unit squares directly opposite at ``distance``, with an opaque square of side
+    ``shade`` centred midway between them, parallel to both.
+
+    No catalogue entry; reduced to a double integral evaluated here. With u = q - p (the
+    offset between the two points, in the squares' plane) and w = (p + q) / 2 (where the
+    segment crosses the midplane), dp dq = du dw. For a given u the points w of the square
+    pairs form the box of sides 1 - |u_x| and 1 - |u_y| centred on the squares' centre; the
+    ones that cross the shade, the same box cut to sides of at most ``shade``. So
+
+        F = int_{[-1, 1]^2} K(u) [(1 - |u_x|)(1 - |u_y|)
+                                  - min(1 - |u_x|, s) min(1 - |u_y|, s)] du,
+        K(u) = c^2 / (pi (|u|^2 + c^2)^2),
+
+    which without the second term is C-11 (tested).
+    """
+    if not 0 <= shade <= 1 or distance <= 0:
+        raise FormFactorError(f"shade is {shade!r} and distance {distance!r}: give a shade "
+                              "from 0 to 1 and a distance above 0")
+    with mp.workdps(20):
+        c, s = mp.mpf(distance), mp.mpf(shade)
+
+        def integrand(x, y):
+            kernel = c ** 2 / (mp.pi * (x ** 2 + y ** 2 + c ** 2) ** 2)
+            return kernel * ((1 - x) * (1 - y) - min(1 - x, s) * min(1 - y, s))
+
+        edges = [0, 1 - s, 1] if 0 < s < 1 else [0, 1]     # the integrand's kinks
+        return float(4 * mp.quad(integrand, edges, edges))   # four quadrants alike
