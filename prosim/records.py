@@ -144,6 +144,23 @@ class Scene:
                          f"{', '.join(m.name for m in self.materials)}")
 
 
+def _triangles(polygons) -> np.ndarray | None:
+    """(n, 3, 3) float where every polygon is a good triangle (finite, of some area), else
+    None: from_polygons then checks them one by one and names the bad one. A mesh of 10^4
+    triangles is checked in milliseconds this way, where one by one takes a second."""
+    if not all(len(p) == 3 for p in polygons):
+        return None
+    try:
+        stacked = np.asarray(polygons, dtype=float)
+    except (ValueError, TypeError):
+        return None
+    if stacked.shape != (len(polygons), 3, 3) or not np.all(np.isfinite(stacked)):
+        return None
+    area = np.linalg.norm(np.cross(stacked[:, 1] - stacked[:, 0], stacked[:, 2] - stacked[:, 0]),
+                          axis=1)
+    return stacked if np.all(area > 0) else None
+
+
 @dataclass(frozen=True)
 class Patches:
     """Planar patches (triangles and quads) covering a closed environment.
@@ -277,6 +294,13 @@ class Patches:
             material_index.append(unique.index(m))
         points, corners, region = [], [], []
         start = 0
+        triangles = _triangles(polygons)
+        if triangles is not None:            # a mesh's triangles: checked as one array
+            points = [triangles.reshape(-1, 3)]
+            corners = np.c_[np.arange(3 * len(triangles)).reshape(-1, 3),
+                            np.full(len(triangles), -1)].tolist()
+            region = list(range(len(triangles)))
+            polygons = ()
         for i, polygon in enumerate(polygons):
             p = geometry.check_polygon(i, polygon, planarity_tolerance)
             if len(p) == 3 or (len(p) == 4 and geometry.is_convex(p)):
