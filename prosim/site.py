@@ -175,15 +175,19 @@ def build(out, names=(), force: bool = False, executed: dict | None = None,
         body, _ = exporter.from_notebook_node(notebook)
         written.append(write_text(out / name, PAGE.format(
             title=html.escape(heading), pygments=pygments, nav=_nav(pages, k), body=body)))
+    written.insert(0, write_text(out / "index.html", PAGE.format(
+        title="PROSIM: the course", pygments="", nav="<b>PROSIM</b>", body=_index(pages))))
+    return written
+
+
+def _index(pages: list[tuple[str, str]]) -> str:
+    """The index page's body: every lesson linked, with its student copy's downloads."""
     items = "\n".join(
         f'<li><a href="{name}">{html.escape(heading)}</a> <span class="downloads">'
         f'student copy: <a href="downloads/{Path(name).stem}.md" download>markdown</a>, '
         f'<a href="downloads/{Path(name).stem}.ipynb" download>notebook</a></span></li>'
         for name, heading in pages)
-    index = (f"<h1>PROSIM: the course</h1>\n<p>{len(pages)} lessons on the radiosity "
-             "method, each run as it stands in <code>lessons/</code>. A student copy has the "
-             "solutions taken out: its check cells fail until the answers are right.</p>\n"
-             f'<ol class="lessons">\n{items}\n</ol>')
-    written.insert(0, write_text(out / "index.html", PAGE.format(
-        title="PROSIM: the course", pygments="", nav="<b>PROSIM</b>", body=index)))
-    return written
+    return (f"<h1>PROSIM: the course</h1>\n<p>{len(pages)} lessons on the radiosity "
+            "method, each run as it stands in <code>lessons/</code>. A student copy has the "
+            "solutions taken out: its check cells fail until the answers are right.</p>\n"
+            f'<ol class="lessons">\n{items}\n</ol>')
