@@ -27,7 +27,7 @@ LAYERS = [
     ("patches",),
     ("formfactors",),
     ("solvers",),
-    ("adaptive", "hierarchical"),
+    ("adaptive", "hierarchical", "thermal"),
     ("render",),
     ("trade", "design", "compare", "export"),
     ("bench", "run", "lessons"),
