@@ -37,6 +37,7 @@ def test_the_hierarchical_bench_measures_every_run_and_keeps_its_picture(tmp_pat
     assert scaling[1]["leaves"] >= scaling[0]["leaves"]
     for r in scaling:
         assert r["dense matrix GiB"] == pytest.approx(8 * r["leaves"] ** 2 / 2 ** 30)
+        assert r["memory peak MiB"] > 0          # each size measured in a process of its own
     assert [r["scene"] for r in records if r["section"] == "summary"] == ["cube_in_cube"]
     shadows = [r for r in records if r["section"] == "shadows"]
     assert [r["scene"] for r in shadows] == ["cube_in_cube"]

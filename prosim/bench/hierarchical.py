@@ -35,7 +35,8 @@ where light beside a lamp is far above white, a leaf's mean is over white where 
 the reference's elements in it are not, and the clip counts that against it). A run whose
 leaves do not nest in the reference (``locate`` refuses) has its
 errors printed as ``n/a`` with the reason. Time and the memory peak are those of the whole
-solve (:func:`prosim.memory.measured`: the rise of this process's peak, in MiB): for
+solve (:func:`prosim.memory.measured`: the rise of this process's peak, in MiB; each size
+of the cost-against-size table in a process of its own): for
 hierarchical, links, visibility rays, refinement passes and sweeps; for the others, the
 factors, the solves and every adaptive round.
 
@@ -83,7 +84,7 @@ from ..formfactors import form_factors, get_method
 from ..hierarchical import solve as hierarchical_solve
 from ..hierarchical.shadows import CLASSES, LIT, UMBRA, shadow_mesh
 from ..hierarchical.shadows import ORDER as SHADOW_ORDER
-from ..memory import measured
+from ..memory import in_fresh_process, measured
 from ..patches import make_patches
 from ..patches.hierarchy import Hierarchy
 from ..photometry import KEY, auto_exposure
@@ -394,10 +395,7 @@ def _scaling(scene_name, patches, eps_values) -> list[dict]:
           f"{'MiB':>7s} {'dense GiB':>10s}  stopped", flush=True)
     records = []
     for eps in eps_values:
-        solved, seconds, memory = measured(lambda: hierarchical_solve(
-            patches, eps=eps, min_area=min_area, max_elements=SCALING_MAX_ELEMENTS,
-            max_links=SCALING_MAX_LINKS))
-        figures = solved.figures
+        figures, seconds, memory = in_fresh_process(_scaling_run, patches, eps, min_area)
         leaves = figures["leaves"]
         dense = 8 * leaves ** 2 / 2 ** 30
         records.append({"section": "scaling", "scene": scene_name, "mesh": f"eps={eps:g}",
@@ -423,6 +421,17 @@ def _scaling(scene_name, patches, eps_values) -> list[dict]:
         print(f"exponents: fewer than two runs of >= {FIT_FROM} leaves (of different sizes) "
               "to fit", flush=True)
     return records
+
+
+def _scaling_run(patches, eps, min_area) -> tuple[dict, float, int | None]:
+    """One size of the cost-against-size table, run in a process of its own: the solve's
+    figures, seconds and memory peak. In one process after the others, the memory an
+    earlier size freed but the allocator kept hid most of the next one's rise (room eps
+    1e-6 read 6 510 MiB there, against 7 139 MiB measured alone)."""
+    solved, seconds, memory = measured(lambda: hierarchical_solve(
+        patches, eps=eps, min_area=min_area, max_elements=SCALING_MAX_ELEMENTS,
+        max_links=SCALING_MAX_LINKS))
+    return dict(solved.figures), seconds, memory
 
 
 def refuse_earlier_pictures(out, cases=None, force: bool = False, quick: bool = False,
