@@ -43,8 +43,8 @@ from .sampling import sample_points
 from .visibility import Visibility
 
 RATIO = 4.0           # pairs nearer than this times their radii' sum are integrated exactly
-GAUSS_RATIO = 16.0    # from there to this, by a 2 x 2 Gauss rule on each patch; beyond, by
-GAUSS_ORDER = 2       # the kernel at the centroids
+GAUSS_RATIO = 16.0    # to this: the centroid kernel and its 2nd-order term; beyond: alone
+GAUSS_ORDER = 2       # of the Gauss rule for far pairs that may cross each other's plane
 BLOCK = 2_000_000     # pairs per block of the kernel sum (bounds the (rows, m, 3) arrays)
 EXACT_BATCH = 200_000  # pairs per call of the exact integral
 GAUSS_BATCH = 50_000   # pairs per batch of the Gauss rule (bounds the (k, 4, 4, 3) arrays)
@@ -112,15 +112,12 @@ def surface_exchange(patches: Patches, emit, receive, ratio: float = RATIO,
         row, col = np.nonzero(middle)                 # the centroids, corrected to 2nd order
         total += (_moment_exchange(centre, normal, area, moment, i[row], receive[col])
                   * seen_share(row, col)).sum()
-        row, col = np.nonzero(distant & maybe)        # far, but one may cross the other's plane
-        sees, whole = facing(patches, i[row], receive[col])
-        total += (_gauss_exchange(points, weights, normal, area, i[row[whole]],
-                                  receive[col[whole]]) * seen_share(row[whole], col[whole])).sum()
-        # far, and crossing: the Gauss rule over the parts in front (cosines clamped at 0)
-        crossing = sees & ~whole
-        total += (_gauss_exchange(points, weights, normal, area, i[row[crossing]],
-                                  receive[col[crossing]], clamp=True)
-                  * seen_share(row[crossing], col[crossing])).sum()
+        # far, but one may cross the other's plane: the Gauss rule over the parts in front
+        # (cosines clamped at 0; a no-op for the pairs wholly in front after all)
+        row, col = np.nonzero(distant & maybe)
+        row, col = (x[facing(patches, i[row], receive[col])[0]] for x in (row, col))
+        total += (_gauss_exchange(points, weights, normal, area, i[row], receive[col],
+                                  clamp=True) * seen_share(row, col)).sum()
         row, col = np.nonzero(~distant & (clear | maybe))
         for start in range(0, len(row), EXACT_BATCH):   # near: exactly
             r, c = row[start:start + EXACT_BATCH], col[start:start + EXACT_BATCH]
