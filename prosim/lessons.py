@@ -5,6 +5,18 @@ SOLUTION`` (everything between them is the solution), and in the prose by
 ``<!-- BEGIN SOLUTION -->`` and ``<!-- END SOLUTION -->``. A student copy replaces each code
 solution by one line asking for it and drops the prose ones; the check cell after each
 exercise then fails until the student's answer is right.
+
+Wrong answers that an exercise's check must reject sit in the prose after its check cell,
+in a comment no page shows and no student copy keeps::
+
+    <!-- WRONG ANSWERS
+    ```python
+    Q = ...   # the plates' formula
+    ```
+    -->
+
+each fenced block one plausible wrong answer, put in place of the solution by
+:func:`probe_wrong_answers`, which runs the lesson and asks that the check cell refuse each.
 """
 from __future__ import annotations
 
@@ -18,6 +30,9 @@ from .files import write_text
 FOLDER = Path(__file__).resolve().parent.parent / "lessons"
 CODE = re.compile(r"^([ \t]*)# BEGIN SOLUTION[^\n]*\n.*?^[ \t]*# END SOLUTION[^\n]*\n", re.S | re.M)
 PROSE = re.compile(r"<!-- BEGIN SOLUTION -->.*?<!-- END SOLUTION -->\n?", re.S)
+WRONG = re.compile(r"<!-- WRONG ANSWERS\n(.*?)-->\n?", re.S)
+FENCE = re.compile(r"```python\n(.*?)```", re.S)
+SOLUTION = re.compile(r"(^[ \t]*# BEGIN SOLUTION[^\n]*\n)(.*?)(^[ \t]*# END SOLUTION)", re.S | re.M)
 ASK = "# Your answer here: the check cell below says when it is right.\n"
 
 
@@ -34,6 +49,7 @@ def student_copy(text: str) -> str:
     markers are an error naming the line, so no solution is ever left in by accident."""
     out = CODE.sub(lambda m: m.group(1) + ASK, text)
     out = PROSE.sub("", out)
+    out = WRONG.sub("", out)
     for marker in ("BEGIN SOLUTION", "END SOLUTION"):
         if marker in out:
             line = out[:out.index(marker)].count("\n") + 1
@@ -81,3 +97,66 @@ def execute(path, timeout: int = 600, notebook=None) -> float:
                    extra_arguments=["--IPKernelApp.log_level=ERROR"],
                    resources={"metadata": {"path": str(Path(path).parent)}}).execute()
     return time.perf_counter() - start
+
+
+def _is_check(source: str) -> bool:
+    return "check(" in source or "check_that(" in source
+
+
+def probe_wrong_answers(path, timeout: int = 600) -> list[dict]:
+    """Run a lesson cell by cell; after each exercise's check cell has accepted the right
+    answer, put each of its wrong answers (see the module's text) in the solution's place,
+    run the cells from there to the check again, and then the right answer back.
+
+    Returns
+    -------
+    list of dict
+        Per wrong answer: ``exercise`` (its number in the lesson, from 1), ``answer`` (its
+        first line), and ``outcome``: "rejected" (the check raised AssertionError), or
+        what happened instead ("accepted", or "raised NameError in cell 12").
+    """
+    from nbclient import NotebookClient
+    from nbclient.exceptions import CellExecutionError
+    from nbformat.v4 import new_code_cell
+
+    notebook = read(path)
+    client = NotebookClient(notebook, timeout=timeout, kernel_name="python3",
+                            extra_arguments=["--IPKernelApp.log_level=ERROR"],
+                            resources={"metadata": {"path": str(Path(path).parent)}})
+    # the sources as read: nbclient puts each cell it runs into the notebook at its index
+    cells = [(cell.cell_type, cell.source) for cell in notebook.cells]
+    results, solution, exercise = [], None, 0
+
+    def run(source, index):
+        client.execute_cell(new_code_cell(source), index)
+
+    with client.setup_kernel():
+        for index, (kind, source) in enumerate(cells):
+            if kind == "code":
+                run(source, index)
+                if SOLUTION.search(source):
+                    solution, exercise = index, exercise + 1
+                continue
+            for block in WRONG.findall(source):
+                if solution is None:
+                    raise ProsimError(f"{path}: wrong answers before any solution cell")
+                check = next(k for k in range(solution + 1, index)
+                             if cells[k][0] == "code" and _is_check(cells[k][1]))
+                for answer in FENCE.findall(block):
+                    wrong = SOLUTION.sub(lambda m: m.group(1) + answer + m.group(3),
+                                         cells[solution][1])
+                    outcome = "accepted"
+                    try:
+                        run(wrong, solution)
+                        for k in range(solution + 1, check + 1):
+                            if cells[k][0] == "code":
+                                run(cells[k][1], k)
+                    except CellExecutionError as error:
+                        outcome = "rejected" if error.ename == "AssertionError" else \
+                            f"raised {error.ename} before or in its check"
+                    results.append({"exercise": exercise, "outcome": outcome,
+                                    "answer": answer.strip().splitlines()[0]})
+                for k in range(solution, check + 1):          # the right answer back
+                    if cells[k][0] == "code":
+                        run(cells[k][1], k)
+    return results

@@ -111,8 +111,11 @@ def chromium() -> str:
                         "or not root): apt-get install -y chromium")
         for command in (["apt-get", "install", "-y", "-q", "chromium"],
                         ["sh", "-c", "apt-get update -q && apt-get install -y -q chromium"]):
-            if subprocess.run(command, capture_output=True, timeout=900).returncode == 0:
-                break
+            try:
+                if subprocess.run(command, capture_output=True, timeout=300).returncode == 0:
+                    break
+            except subprocess.TimeoutExpired:      # no package mirror answering: skip below
+                continue
     if not os.path.exists(CHROMIUM):
         pytest.skip(f"apt-get could not install chromium ({CHROMIUM} is missing)")
     return CHROMIUM
