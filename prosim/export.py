@@ -21,6 +21,10 @@ in each file (trimesh writes PLY, glTF and OBJ; pyvista the VTK file):
 The exposure is the picture's (:func:`prosim.photometry.auto_exposure`, or the one given),
 so the colours are what ``prosim run``'s pictures show. Files are written under a temporary
 name and renamed into place; an existing file is refused unless ``force``.
+
+``solution.export(path)`` is this function too (as trimesh's ``mesh.export``): it is
+attached to :class:`~prosim.records.Solution` here, so that the records, a lower layer, do
+not import the writers.
 """
 from __future__ import annotations
 
@@ -75,6 +79,9 @@ def export(solution: Solution, path, exposure: float | None = None,
         else:
             part.write_bytes(_trimesh_bytes(suffix, points, corners, values, colours))
     return path
+
+
+Solution.export = export
 
 
 def _trimesh_bytes(suffix, points, corners, values, colours) -> bytes:

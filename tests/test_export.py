@@ -45,7 +45,7 @@ def test_ply_and_glb_carry_the_colours_and_the_raw_radiosity(solution, tmp_path)
     back = np.stack([raw[f"radiosity_{b}"] for b in "rgb"], axis=1)
     assert np.allclose(back, values, rtol=1e-6)
     assert np.array_equal(ply.faces, split_quads(corners)[0])
-    glb = trimesh.load(export(solution, tmp_path / "a.glb"), process=False, force="mesh")
+    glb = trimesh.load(solution.export(tmp_path / "a.glb"), process=False, force="mesh")
     assert np.array_equal(glb.visual.vertex_colors[:, :3], colours)
     assert np.allclose(glb.vertex_attributes["_RADIOSITY"], values, rtol=1e-6)
 
