@@ -111,9 +111,10 @@ def probe_wrong_answers(path, timeout: int = 600) -> list[dict]:
     Returns
     -------
     list of dict
-        Per wrong answer: ``exercise`` (its number in the lesson, from 1), ``answer`` (its
-        first line), and ``outcome``: "rejected" (the check raised AssertionError), or
-        what happened instead ("accepted", or "raised NameError in cell 12").
+        Per wrong answer: ``exercise`` (its solution block's number in the lesson, from 1;
+        an exercise in two parts has two), ``answer`` (its first line), and ``outcome``:
+        "rejected" (the check raised AssertionError), or what happened instead
+        ("accepted", or "raised NameError before or in its check").
     """
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError
