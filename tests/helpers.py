@@ -7,6 +7,17 @@ WHITE = Material("white", reflectance=(0.7, 0.7, 0.7))
 RED = Material("red", reflectance=(0.7, 0.1, 0.1))
 LIGHT = Material("light", reflectance=(0.5, 0.5, 0.5), emission=(5, 5, 5))
 
+# what every lesson file starts with (MyST markdown that jupytext reads as a notebook)
+LESSON_HEADER = """---
+jupytext:
+  text_representation:
+    format_name: myst
+kernelspec:
+  name: python3
+  display_name: Python 3
+---
+"""
+
 
 def box_room(objects=(), size=2.0, light=True, **kwargs):
     room = Body(Pos(0, 0, size / 2) * Box(size, size, size), WHITE, "room")

@@ -16,18 +16,11 @@ import pytest
 from prosim import site
 from prosim.errors import ProsimError
 from prosim.lessons import lessons
+from tests.helpers import LESSON_HEADER
 
 CHROMIUM = "/usr/bin/chromium"
 
-TINY = '''---
-jupytext:
-  text_representation:
-    format_name: myst
-kernelspec:
-  name: python3
-  display_name: Python 3
----
-# Lesson 1: a tiny lesson
+TINY = LESSON_HEADER + '''# Lesson 1: a tiny lesson
 
 In a furnace $B = E / (1 - \\rho)$, and every row sums to one:
 

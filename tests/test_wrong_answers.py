@@ -4,6 +4,7 @@ and its check refuses every one, while it accepts the right answer (the lesson r
 import pytest
 
 from prosim.lessons import WRONG, lessons, probe_wrong_answers, student_copy
+from tests.helpers import LESSON_HEADER
 
 LISTED = [p for p in lessons() if WRONG.search(p.read_text())]
 
@@ -28,15 +29,7 @@ def test_every_check_rejects_its_wrong_answers(lesson):
 
 def test_a_check_that_passes_a_wrong_answer_is_caught(tmp_path):
     lesson = tmp_path / "01_weak.md"
-    lesson.write_text("""---
-jupytext:
-  text_representation:
-    format_name: myst
-kernelspec:
-  name: python3
-  display_name: Python 3
----
-# Lesson 1: a weak check
+    lesson.write_text(LESSON_HEADER + """# Lesson 1: a weak check
 
 ```{code-cell} python
 # BEGIN SOLUTION
