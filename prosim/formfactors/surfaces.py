@@ -219,15 +219,15 @@ class Seen:
     """
 
     def __init__(self, patches: Patches, receive, visibility: Visibility):
-        self.patches, self.receive, self.visibility = patches, receive, visibility
+        self.receive, self.visibility = receive, visibility
         self.lift = visibility.offset * patches.normals     # rays start just off a patch
+        self.centres = patches.centroids + self.lift           # the probes' ends
         self.points = UniformPoints(patches.polygons())
         self.rays = 0
 
     def _clear(self, a, b) -> np.ndarray:
         self.rays += len(a)
-        points = self.patches.centroids + self.lift
-        return self.visibility.unblocked(points[a], points[b])
+        return self.visibility.unblocked(self.centres[a], self.centres[b])
 
     def block(self, emit) -> np.ndarray:
         """(b, m) float: 1 where emitter ``emit[k]`` and receiver ``m`` see each other, 0
