@@ -5,6 +5,7 @@ import subprocess
 import pytest
 
 from prosim.errors import ProsimError
+from prosim.lesson_figures import unbacked_figures
 from prosim.lessons import FOLDER, execute, lessons, read, student_copy, write_student_copies
 
 
@@ -13,6 +14,19 @@ def test_every_lesson_runs_with_its_solutions(lesson, executed_lessons):
     notebook = read(lesson)
     execute(lesson, notebook=notebook)          # a failing cell raises with its traceback
     executed_lessons[lesson.stem] = notebook
+
+
+@pytest.mark.parametrize("lesson", lessons(), ids=lambda p: p.stem)
+def test_no_figure_in_a_lessons_prose_drifts_from_its_run(lesson, executed_lessons):
+    """Every figure the prose quotes is one the run printed or a cell sets or asserts
+    (prosim.lesson_figures says what counts), so a quoted figure cannot go stale."""
+    notebook = executed_lessons.get(lesson.stem)
+    if notebook is None:
+        notebook = read(lesson)
+        execute(lesson, notebook=notebook)
+    unbacked = unbacked_figures(notebook)
+    assert not unbacked, (f"{lesson.name} quotes figures its run does not give (print them, "
+                          "assert them, or name their source):\n" + "\n".join(unbacked))
 
 
 def test_a_student_copy_has_no_solutions_and_fails_its_first_check(tmp_path):

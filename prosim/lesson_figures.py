@@ -1,0 +1,114 @@
+"""Figures a lesson's prose quotes, held against what its run printed (issue 25: figures that
+cannot drift).
+
+A *figure* is a number in the prose (markdown cells, outside inline code, math, links and
+HTML comments) that has a decimal point, a percent sign or at least two digits: "0.2395",
+"3.7 %", "16 steps". Section numbers, equation numbers, years and the like are not figures
+(:data:`NOT_FIGURES`). A figure is *backed* when a number the run printed, or a number in a
+code cell's source (a knob set there, or a value a check asserts), rounds to it at the
+figure's own precision: "3.7 %" is backed by 3.74, by 0.0368 (a fraction) and by 3.65, not by
+3.76. An integer is backed only by the same integer, or by a printed decimal that rounds to
+it.
+
+A figure that is not from this run (a value from the literature, a figure of another
+machine) is named in the same cell by a comment that says where it comes from::
+
+    <!-- not from this run: 0.5 %, 59 % (Hanrahan et al. 1991, table 1) -->
+"""
+from __future__ import annotations
+
+import re
+
+NUMBER = re.compile(
+    r"(?<![\w.^_{\-−/])"                         # not inside a word, an exponent or a name
+    r"([-−]?(?:\d{1,3}(?:[  ]\d{3})+|\d+)(?:\.\d+)?(?:e[-−+]?\d+)?)"
+    r"(?![\w.]*\d)(?![\w(])"                     # not the start of a word or a call
+    r"(\s?%)?")
+NOT_FIGURES = re.compile(
+    r"(?:lesson|lessons|exercise|exercises|equation|equations|section|sections|issue|chapter|"
+    r"page|pages|pp\.|ch\.|table|figure|version|step|C-|lines?|\()\s*$", re.I)
+YEAR = re.compile(r"^(1[89]\d\d|20\d\d)$")
+HIDDEN = [re.compile(p, re.S) for p in (
+    r"<!--.*?-->", r"```.*?```", r"\$\$.*?\$\$", r"\$[^$\n]+\$", r"`[^`\n]+`",
+    r"\]\([^)]*\)", r"https?://\S+", r"\{[a-z]+\}`[^`]*`")]
+EXEMPT = re.compile(r"<!--\s*not from this run:(.*?)-->", re.S)
+ANY_NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:[eE][-−+]?\d+)?")
+
+
+def _value(text: str) -> tuple[float, float, bool]:
+    """A figure's value, the half-width of its rounding and whether it is an integer."""
+    text = text.replace("−", "-").replace(" ", "").replace(" ", "")
+    mantissa, _, exponent = text.partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    scale = 10.0 ** int(exponent) if exponent else 1.0
+    return float(text), 0.5 * 10.0 ** -decimals * scale, "." not in mantissa and not exponent
+
+
+def prose_figures(markdown: str) -> list[tuple[str, float, float, bool, bool]]:
+    """The figures of one markdown cell: (text, value, half-width, integer, percent) each."""
+    exempt = {m.strip() for e in EXEMPT.findall(markdown)
+              for m in re.split(r"[,;]", e.split("(")[0])}
+    text = markdown
+    for pattern in HIDDEN:
+        text = pattern.sub(lambda m: " " * len(m.group(0)), text)
+    found = []
+    for match in NUMBER.finditer(text):
+        number, percent = match.group(1), bool(match.group(2))
+        digits = re.sub(r"\D", "", number.partition("e")[0])
+        if not (percent or "." in number or len(digits.lstrip("0")) >= 2):
+            continue
+        if YEAR.match(number) or NOT_FIGURES.search(text[max(0, match.start() - 12):match.start()]):
+            continue
+        if match.group(0).strip() in exempt or number in exempt:
+            continue
+        value, half, integer = _value(number)
+        found.append((match.group(0).strip(), value, half, integer, percent))
+    return found
+
+
+def _printed(notebook) -> tuple[list[tuple[float, bool]], list[tuple[float, bool]]]:
+    """The numbers the run printed and the numbers in the code: (value, integer) each."""
+    def numbers(text):
+        return [(float(t.replace("−", "-")), not re.search(r"[.eE]", t))
+                for t in ANY_NUMBER.findall(text.replace("_", ""))]
+
+    printed, sources = [], []
+    for cell in notebook.cells:
+        if cell.cell_type != "code":
+            continue
+        sources += numbers(cell.source)
+        for out in cell.get("outputs", []):
+            text = out.get("text", "") if out.get("output_type") == "stream" else \
+                out.get("data", {}).get("text/plain", "")
+            printed += numbers(text if isinstance(text, str) else "".join(text))
+    return printed, sources
+
+
+def _backs(figure, number) -> bool:
+    _, value, half, integer, percent = figure
+    y, y_integer = number
+    for scale in ((100.0, 1.0) if percent else (1.0, 100.0, 0.01)):
+        if integer and y_integer:
+            if abs(y) * scale == abs(value):
+                return True
+        elif abs(abs(y * scale) - abs(value)) <= half * (1 + 1e-9) + 1e-12 * abs(value):
+            return True
+    # "6 % too much" is backed by a ratio of 1.06 (or 0.94)
+    return percent and not y_integer and abs(100 * abs(y - 1) - abs(value)) <= half * (1 + 1e-9)
+
+
+def unbacked_figures(notebook) -> list[str]:
+    """The figures of a run lesson's prose that nothing it printed or set backs, as
+    "figure (in '...context...')" lines; empty when none drifted."""
+    printed, sources = _printed(notebook)
+    numbers = printed + sources
+    out = []
+    for cell in notebook.cells:
+        if cell.cell_type != "markdown":
+            continue
+        for figure in prose_figures(cell.source):
+            if not any(_backs(figure, n) for n in numbers):
+                at = cell.source.find(figure[0])
+                context = " ".join(cell.source[max(0, at - 50):at + 30].split())
+                out.append(f"{figure[0]} (in '...{context}...')")
+    return out

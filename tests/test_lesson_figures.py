@@ -1,0 +1,51 @@
+"""The drift test's reader (issue 25): which numbers of a lesson's prose are figures, and
+when a run backs one."""
+import nbformat
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook, new_output
+
+from prosim.lesson_figures import prose_figures, unbacked_figures
+
+
+def ran(prose, source, printed):
+    cell = new_code_cell(source)
+    cell.outputs = [new_output("stream", name="stdout", text=printed)]
+    return new_notebook(cells=[new_markdown_cell(prose), cell])
+
+
+def test_figures_are_numbers_with_a_point_a_percent_or_two_digits():
+    prose = ("Gauss-Seidel takes 16 steps, a ratio of 1.875, 3.7 % off, with 10 082 "
+             "triangles. Lesson 8, exercise 2, equation (4) and Hanrahan (1991) are not "
+             "figures; nor is $F = 0.1998$, `max_edge=0.25`, entry C-11 or 3 bands.")
+    assert [f[0] for f in prose_figures(prose)] == ["16", "1.875", "3.7 %", "10 082"]
+
+
+def test_a_figure_is_backed_at_its_own_precision_in_any_of_the_usual_forms():
+    def unbacked(prose, printed, source="x = 1"):
+        return [u.split()[0] for u in unbacked_figures(ran(prose, source, printed))]
+
+    assert unbacked("It takes 16 steps.", "steps: 16\n") == []
+    assert unbacked("It takes 15 steps.", "steps: 16\n") == ["15"]      # the drift
+    assert unbacked("It takes 16 steps.", "steps: 15.6\n") == []        # a mean rounds
+    assert unbacked("A ratio of 2.0.", "ratio 1.875\n") == ["2.0"]
+    assert unbacked("A ratio of 1.9.", "ratio 1.875\n") == []
+    assert unbacked("3.7 % off.", "error 0.0368\n") == []               # a fraction
+    assert unbacked("3.7 % off.", "error 0.0376\n") == ["3.7"]
+    assert unbacked("6 % too much.", "ratio 1.06163\n") == []           # a ratio's excess
+    assert unbacked("10 082 triangles.", "10082 triangles\n") == []
+    assert unbacked("An error of 0.5 %.", "", source="check(x, y, rtol=5e-3)") == []
+    assert unbacked("An error of 0.4 %.", "", source="check(x, y, rtol=5e-3)") == ["0.4"]
+
+
+def test_a_figure_from_elsewhere_is_named_with_its_source():
+    prose = ("Hanrahan's table gives 59 % and 0.25.\n"
+             "<!-- not from this run: 59 %, 0.25 (Hanrahan et al. 1991, table 1) -->")
+    assert unbacked_figures(ran(prose, "x = 1", "")) == []
+    assert len(unbacked_figures(ran(prose.split("\n")[0], "x = 1", ""))) == 2
+
+
+def test_the_report_quotes_the_figure_in_its_sentence(tmp_path):
+    notebook = ran("Jacobi converges in 15 steps here.", "print(16)", "16\n")
+    path = tmp_path / "lesson.ipynb"
+    nbformat.write(notebook, path)
+    [line] = unbacked_figures(nbformat.read(path, 4))
+    assert line.startswith("15 ") and "converges in 15 steps" in line
