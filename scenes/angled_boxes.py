@@ -18,4 +18,4 @@ def scene(size=4.0, height=3.0):
     long_ = Body(Pos(0.6, -0.2, 0.2) * Rot(0, 0, -20) * Box(1.2, 0.4, 0.4), YELLOW, "long box")
     light = Body(Pos(0.8, 0.6, height - 0.01) * Box(0.8, 0.8, 0.04), LIGHT, "ceiling light")
     return Environment(enclosure=room, objects=[tall, long_, light], name="angled_boxes",
-                       camera=Camera(eye=(0, -size / 2 + 0.1, 1.6), target=(0, 0.3, 0.5), fov=65))
+                       camera=Camera(eye=(-0.6, -size / 2 + 0.1, 1.5), target=(0.2, 0.4, 1.3), fov=70))

@@ -1,6 +1,7 @@
 """A ball resting on a pedestal, lit by the front face of the room (image 1b).
 
-The light is the wall behind the camera, so it is not visible in the default view.
+The light is the room's front wall (y = -size / 2): the camera looks from a back corner, so
+that the glowing wall shows on the left, and the ball and pedestal in its light.
 """
 import math
 
@@ -27,5 +28,5 @@ def scene(size=3.0, radius=0.3, pedestal=0.9, tolerance=0.015):
     ball = Body(Pos(0, 0, pedestal + radius - sunk) * Sphere(radius), BALL, "ball")
     return Environment(enclosure=room, objects=[stand, ball], tolerance=tolerance,
                        name="ball_on_pedestal",
-                       camera=Camera(eye=(0, -size / 2 + 0.05, 1.3), target=(0, 0, pedestal + 0.2),
-                                     fov=55))
+                       camera=Camera(eye=(0.38 * size, 0.32 * size, 1.75), target=(-0.3, -0.45, 1.0),
+                                     fov=62))

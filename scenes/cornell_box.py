@@ -5,7 +5,8 @@ to metres with z up by the rotation (x, y, z)_Cornell -> (556 - x, z, y) / 1000,
 wall is on the left as in the published view. The room is the published
 556 x 548.8 x 559.2 box (its walls deviate from a rectangle by at most 3.2 mm); the short and
 tall blocks use the published corner coordinates; the light is the published 130 x 105 mm
-opening, as a panel 5 mm deep. RGB reflectances are the usual reduction of the published
+opening, as a panel 5 mm deep. The camera is the published one; the box's front wall, which
+the published box leaves open, faces away from it and is not drawn. RGB reflectances are the usual reduction of the published
 spectral data (white 0.725/0.71/0.68, red 0.63/0.065/0.05, green 0.14/0.45/0.091).
 """
 from build123d import Axis, Box, Polygon, Pos, extrude
@@ -39,5 +40,7 @@ def scene():
     return Environment(enclosure=room, objects=[block(SHORT_BLOCK, 165, "short block"),
                                                 block(TALL_BLOCK, 330, "tall block"), light],
                        name="cornell_box",
-                       camera=Camera(eye=(0.278, 0.004, 0.273), target=(0.278, 0.28, 0.273),
-                                     fov=70))
+                       # the published camera: at (278, 273, -800) mm, in front of the open
+                       # side, looking along z with a 39.3 degree field (35 mm lens, 25 mm film)
+                       camera=Camera(eye=(0.278, -0.8, 0.273), target=(0.278, 0.0, 0.273),
+                                     fov=39.3))

@@ -76,5 +76,6 @@ def scene(width=5.0, depth=4.0, height=2.8, tolerance=0.02, evening=False):
     objects = [*lights, *furniture, bookshelf(0.9, depth - 0.175)]
     return Environment(enclosure=room, objects=objects, tolerance=tolerance,
                        name="room_evening" if evening else "room",
-                       camera=Camera(eye=(width * 0.5, 0.25, 1.7), target=(width * 0.55, depth * 0.7, 0.8),
-                                     fov=65))
+                       # from the corner by the door: the luminaires, the table and the shelf
+                       camera=Camera(eye=(width * 0.06, depth * 0.05, 1.6),
+                                     target=(width * 0.6, depth * 0.65, 1.5), fov=70))

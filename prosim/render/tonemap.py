@@ -2,7 +2,9 @@
 
 Radiosity (power per unit area leaving a surface) is proportional to the radiance a diffuse
 surface shows, so the picture is the radiosity times an exposure (by default
-:func:`prosim.photometry.auto_exposure`), clipped at 1 (lamps burn out white, as on film)
+:func:`prosim.render.exposure.view_exposure`: the area rule of
+:func:`prosim.photometry.auto_exposure`, lowered for what the camera sees), clipped at 1
+(lamps burn out white, as on film)
 and encoded with the sRGB curve (IEC 61966-2-1) for the screen.
 """
 from __future__ import annotations

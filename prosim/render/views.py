@@ -27,6 +27,7 @@ from ..files import replacing
 from ..photometry import LUMINANCE, auto_exposure, weighted_percentile
 from ..records import Camera, Patches, Solution
 from ..scene.environment import default_camera
+from .exposure import view_exposure
 from .tonemap import tone_map
 from ..patches.smoothing import vertex_radiosity
 
@@ -74,7 +75,10 @@ def render(solution: Solution, camera: Camera | None = None, filename=None,
     wireframe : bool
         Draw the patch edges.
     exposure : float, optional
-        Radiosity that shows as white is 1 / exposure; default :func:`auto_exposure`.
+        Radiosity that shows as white is 1 / exposure; default: the exposure of
+        :func:`prosim.render.exposure.view_exposure` (the area rule of
+        :func:`prosim.photometry.auto_exposure`, lowered until at most 3 % of the lit
+        pixels the camera sees would show white).
     size : (2,) int
         Width and height in pixels.
     subdivisions : int
@@ -118,7 +122,7 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
         One per frame (None: the scene's camera); a single one is used for every frame.
     radiosities : sequence of (n, 3) float, optional
         A radiosity per frame (e.g. ``solution.states``), all shown at the exposure of the
-        solution's own radiosity, so that light is seen to build up; default: the solution's.
+        solution's own radiosity (by default the lowest any of the cameras asks for), so that light is seen to build up; default: the solution's.
     shading, wireframe, exposure, size, subdivisions, quantity, label, clim
         As for :func:`render`.
 
@@ -133,20 +137,22 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
                           "prosim.solve(patches, ...) or load a saved one with Solution.load")
     if shading not in SHADINGS:
         raise RenderError(f"shading is {shading!r}; one of {', '.join(SHADINGS)}")
-    values, paint = painting(solution, quantity, exposure)
-    series = [values] if radiosities is None else [np.asarray(r, float) for r in radiosities]
-    if radiosities is not None and not (isinstance(quantity, str) and quantity == "radiosity"):
-        raise RenderError("radiosities per frame are drawn as radiosity; leave quantity alone")
     cameras = list(cameras)
-    count = max(len(cameras), len(series))
-    if len(cameras) not in (1, count) or len(series) not in (1, count):
-        raise RenderError(f"{len(cameras)} cameras and {len(series)} radiosities: give one of "
-                          "each per frame, or a single one to repeat")
     for k, camera in enumerate(cameras):
         if camera is not None and not isinstance(camera, Camera):
             raise RenderError(f"camera {k} is {camera!r}, not a prosim Camera; make one with "
                               "prosim.Camera(eye=(x, y, z), target=(x, y, z))")
     cameras = [c or patches.camera or _default_camera(patches) for c in cameras]
+    if exposure is None and isinstance(quantity, str) and quantity == "radiosity":
+        exposure = view_exposure(patches, solution.radiosity, cameras)
+    values, paint = painting(solution, quantity, exposure)
+    series = [values] if radiosities is None else [np.asarray(r, float) for r in radiosities]
+    if radiosities is not None and not (isinstance(quantity, str) and quantity == "radiosity"):
+        raise RenderError("radiosities per frame are drawn as radiosity; leave quantity alone")
+    count = max(len(cameras), len(series))
+    if len(cameras) not in (1, count) or len(series) not in (1, count):
+        raise RenderError(f"{len(cameras)} cameras and {len(series)} radiosities: give one of "
+                          "each per frame, or a single one to repeat")
     pv = pyvista()
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
     meshes = []                                  # (mesh, field, how its values are made)

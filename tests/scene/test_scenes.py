@@ -91,4 +91,4 @@ def scene():
     python = load_scene(script)
     for name in ("white", "red", "light"):
         assert area_of(toml, name) == pytest.approx(area_of(python, name), rel=1e-12)
-    assert toml.camera.fov == 65
+    assert toml.camera.fov == 70 and toml.camera.eye == (-0.5, -1.9, 1.3)
