@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 
-from . import bench, site
+from . import bench, pictures, site
 from .compare import compare
 from .design.command import design
 from .errors import ProsimError
@@ -151,6 +151,16 @@ def cmd_bench(args):
     bench.run(args.what, quick=args.quick, out=args.out, force=args.force)
 
 
+def cmd_pictures(args):
+    if args.list:
+        for recipe in pictures.chosen(args.names):
+            print(f"{recipe.name}: {', '.join(recipe.files)}\n    {recipe.how} "
+                  f"(about {recipe.minutes:g} min)")
+        return
+    for path in pictures.make_pictures(args.names, args.out, force=args.force):
+        print(f"wrote {path}")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="prosim", description="The radiosity method: PROSIM.",
                                      epilog=main_epilog())
@@ -271,6 +281,13 @@ def main(argv=None):
     b.add_argument("--out", default="prosim-bench", help="folder for bench.json and the plots")
     b.add_argument("--force", action="store_true", help="overwrite an earlier bench.json")
     b.set_defaults(func=cmd_bench)
+    pic = sub.add_parser("pictures", help="make the README's pictures (docs/) again, each by "
+                         "its recipe")
+    pic.add_argument("names", nargs="*", help="only the recipes whose names hold these")
+    pic.add_argument("--out", default=str(pictures.DOCS), help="folder (default docs/)")
+    pic.add_argument("--force", action="store_true", help="replace pictures already there")
+    pic.add_argument("--list", action="store_true", help="say what each recipe makes and how")
+    pic.set_defaults(func=cmd_pictures)
     args = parser.parse_args(argv)
     try:
         with stopping_on_signals():

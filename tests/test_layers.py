@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1] / "prosim"
 # lowest first; a unit imports only units of lower rows (units of one row are independent)
 LAYERS = [
     ("errors",),
-    ("quick", "registry", "memory", "files", "interrupts", "bounds"),
+    ("quick", "registry", "memory", "files", "interrupts", "bounds", "controls"),
     ("materials",),
     ("geometry", "polygons", "photometry"),
     ("records",),
@@ -30,8 +30,8 @@ LAYERS = [
     ("adaptive", "hierarchical", "thermal"),
     ("render",),
     ("trade", "design", "compare", "export"),
-    ("bench", "run", "lessons"),
-    ("helptext", "site"),
+    ("bench", "run", "lessons", "lesson_figures"),
+    ("helptext", "site", "pictures"),
     ("cli",),
     ("prosim",),            # the package itself: the public API, re-exported
 ]
