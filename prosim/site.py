@@ -33,6 +33,7 @@ div.input_area pre { background: #f6f8fa; padding: .6rem .8rem; border-radius: 4
 div.output_subarea pre { padding: .1rem .8rem; overflow-x: auto; margin: .2rem 0; }
 div.output_subarea img { max-width: 100%; height: auto; }
 div.output_stderr pre { color: #8a6d00; }
+p.widget-note { color: #555; font-style: italic; }
 .prompt { display: none; }
 a.anchor-link { visibility: hidden; margin-left: .3rem; text-decoration: none; }
 h1:hover a.anchor-link, h2:hover a.anchor-link, h3:hover a.anchor-link { visibility: visible; }
@@ -172,12 +173,31 @@ def build(out, names=(), force: bool = False, executed: dict | None = None,
     write_text(out / "style.css", STYLE)
     written = []
     for k, (notebook, (name, heading)) in enumerate(zip(notebooks, pages)):
-        body, _ = exporter.from_notebook_node(notebook)
+        body, _ = exporter.from_notebook_node(without_widgets(notebook))
         written.append(write_text(out / name, PAGE.format(
             title=html.escape(heading), pygments=pygments, nav=_nav(pages, k), body=body)))
     written.insert(0, write_text(out / "index.html", PAGE.format(
         title="PROSIM: the course", pygments="", nav="<b>PROSIM</b>", body=_index(pages))))
     return written
+
+
+WIDGET = "application/vnd.jupyter.widget-view+json"
+WIDGET_NOTE = ('<p class="widget-note">In Jupyter, sliders here draw the result below again '
+               '(download the student copy); this page shows it at their first values.</p>')
+
+
+def without_widgets(notebook):
+    """A copy of a run notebook whose widget outputs (sliders, which need a kernel, and
+    whose HTML would call a script library from a CDN) are a note saying what they do."""
+    import copy
+
+    notebook = copy.deepcopy(notebook)
+    notebook.metadata.pop("widgets", None)
+    for cell in notebook.cells:
+        for output in cell.get("outputs", []):
+            if WIDGET in output.get("data", {}):
+                output["data"] = {"text/html": WIDGET_NOTE}
+    return notebook
 
 
 def _index(pages: list[tuple[str, str]]) -> str:

@@ -172,3 +172,19 @@ def test_every_page_opens_in_chromium_with_its_images_and_views(served):
         browser.close()
     assert not problems, "\n".join(problems)
     assert views >= 1 and animations >= 2, (views, animations)
+
+
+def test_a_slider_becomes_a_note_on_its_page_and_its_notebook_keeps_it():
+    from nbformat.v4 import new_code_cell, new_notebook, new_output
+
+    cell = new_code_cell("play(draw, rho=FloatSlider())")
+    cell.outputs = [new_output("display_data", data={
+        "text/plain": "HBox(children=(FloatSlider(value=0.9),))",
+        site.WIDGET: {"version_major": 2, "version_minor": 0, "model_id": "abc"}}),
+        new_output("display_data", data={"text/plain": "the first drawing"})]
+    notebook = new_notebook(cells=[cell], metadata={"widgets": {"state": {}}})
+    page = site.without_widgets(notebook)
+    assert page.cells[0].outputs[0]["data"] == {"text/html": site.WIDGET_NOTE}
+    assert page.cells[0].outputs[1]["data"] == {"text/plain": "the first drawing"}
+    assert "widgets" not in page.metadata
+    assert site.WIDGET in notebook.cells[0].outputs[0]["data"] and "widgets" in notebook.metadata
