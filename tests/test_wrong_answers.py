@@ -53,3 +53,20 @@ x = -1
 """)
     outcomes = [r["outcome"] for r in probe_wrong_answers(lesson)]
     assert outcomes == ["accepted", "rejected"]
+
+
+def test_every_exercise_of_every_lesson_lists_wrong_answers():
+    """Each solution cell is followed, before the next one, by a WRONG ANSWERS comment."""
+    from prosim.lessons import SOLUTION, read
+
+    bare = []
+    for path in lessons():
+        cells = read(path).cells
+        solutions = [k for k, c in enumerate(cells)
+                     if c.cell_type == "code" and SOLUTION.search(c.source)]
+        for k, start in enumerate(solutions):
+            end = solutions[k + 1] if k + 1 < len(solutions) else len(cells)
+            if not any(c.cell_type == "markdown" and WRONG.search(c.source)
+                       for c in cells[start + 1:end]):
+                bare.append(f"{path.name}: exercise {k + 1} (cell {start})")
+    assert not bare, "no wrong answers listed for:\n" + "\n".join(bare)
