@@ -148,7 +148,8 @@ def cmd_lessons(args):
 
 
 def cmd_bench(args):
-    bench.run(args.what, quick=args.quick, out=args.out, force=args.force)
+    bench.run(args.what, quick=args.quick, out=args.out, force=args.force,
+              readme=args.readme)
 
 
 def cmd_pictures(args):
@@ -280,6 +281,8 @@ def main(argv=None):
     b.add_argument("--quick", action="store_true", help="smaller cases, fewer repeats")
     b.add_argument("--out", default="prosim-bench", help="folder for bench.json and the plots")
     b.add_argument("--force", action="store_true", help="overwrite an earlier bench.json")
+    b.add_argument("--readme", action="store_true", help="write the bench's table into "
+                   "README.md from this run (full size; the README marks where)")
     b.set_defaults(func=cmd_bench)
     pic = sub.add_parser("pictures", help="make the README's pictures (docs/) again, each by "
                          "its recipe")

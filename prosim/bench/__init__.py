@@ -15,7 +15,8 @@ from ..scene.loader import available_scenes, load_scene
 from .adaptive import bench_adaptive, refuse_earlier_pictures
 from .formfactors import bench_formfactors
 from .hierarchical import bench_hierarchical
-from .viewfactors import bench_viewfactors
+from .readme import replace_table
+from .viewfactors import bench_viewfactors, readme_table
 from .hierarchical import refuse_earlier_pictures as refuse_earlier_hierarchical
 from .peers import bench_peers
 from .plots import plot_all
@@ -114,11 +115,15 @@ class _Tee:
         self.stream.flush()
 
 
-def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool = False):
+def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool = False,
+        readme: bool = False):
     """One bench by name, or ``"all"``: every bench in turn, then ``out/bench.json`` (the
     machine, and per bench its seconds, returned figures and printed text) and the plots
     (``out/*.png``, :mod:`prosim.bench.plots`). pyviewfactor missing: that bench is skipped
-    with the install hint in the JSON."""
+    with the install hint in the JSON. ``readme``: one bench, at full size, and its table
+    in the README made again from what it measured (:mod:`prosim.bench.readme`)."""
+    if readme:
+        return _into_readme(what, quick)
     import contextlib
     import sys
     from pathlib import Path
@@ -155,3 +160,20 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     pictures = plot_all(record, out)
     print(f"\nwrote {out / 'bench.json'} and {', '.join(str(p) for p in pictures)}")
     return record
+
+
+README_TABLES = {"viewfactors": readme_table}     # benches whose table the README quotes
+
+
+def _into_readme(what: str, quick: bool):
+    if what not in README_TABLES:
+        raise ProsimError(f"--readme: the README quotes no table of bench {what!r}; those "
+                          f"it quotes: {', '.join(README_TABLES)}")
+    if quick or quick_mode():
+        raise ProsimError("--readme writes a full run's figures: leave out --quick and "
+                          "PROSIM_QUICK")
+    start = time.perf_counter()
+    records = benches()[what](quick=False)
+    path = replace_table(what, README_TABLES[what](records, time.perf_counter() - start))
+    print(f"wrote the {what} table into {path}")
+    return records

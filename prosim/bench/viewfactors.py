@@ -37,6 +37,7 @@ from ..formfactors.polygons import polygon_to_polygon
 from ..materials import Material
 from ..quick import quick as quick_mode
 from ..records import Patches
+from .readme import minutes, scientific, thousands
 
 PLATES, QUICK_PLATES = (10, 24, 40, 71), (10, 24)      # squares a side: 2 n^2 triangles
 RINGS, QUICK_RINGS = (4, 8, 16), (4,)                  # rings of each 96-gon disc
@@ -47,6 +48,9 @@ SHADE = 0.2 ** 0.5                                     # side of the midway squa
 PEER_LIMIT = 1_200             # triangles per surface pyviewfactor is run up to
 REPEATS = 3
 GREY = Material("grey", reflectance=0.5)
+REFERENCES = {"parallel plates": "C-11", "perpendicular plates": "C-14",       # README's
+              "coaxial discs": "96-gons", "coaxial cylinders": "96-sided prisms",
+              "sphere in sphere": "F = 1"}
 
 
 def plate(n: int, frame) -> list[np.ndarray]:
@@ -198,3 +202,29 @@ def bench_viewfactors(quick=False) -> list[dict]:
               f"{float(factor) - reference:9.1e} {seconds:7.2f} {peer}", flush=True)
         records.append(record)
     return records
+
+
+def readme_table(records: list[dict], seconds: float) -> str:
+    """The README's table of a full run (:mod:`prosim.bench.readme`): a line saying how it
+    was run, and a row per case and size."""
+    import os
+
+    pvf = _pyviewfactor()
+    peer = (f"pyviewfactor {pvf.__version__} beside it up to {thousands(PEER_LIMIT)} "
+            "triangles a surface, on its matrix over both meshes, without obstacles"
+            if pvf is not None else "pyviewfactor not installed")
+    lines = [f"`prosim bench viewfactors`: {minutes(seconds)} here, {os.cpu_count()} cores, "
+             f"one run; {peer}:", "",
+             "| case | triangles a surface | factor | error | s | pyviewfactor error | s |",
+             "|---|---|---|---|---|---|---|"]
+    named = set()
+    for r in records:
+        label = r["case"]
+        if label in REFERENCES and label not in named:
+            label = f"{label} ({REFERENCES[label]})"
+            named.add(r["case"])
+        theirs = (f"{scientific(r['pyviewfactor error'])} | {r['pyviewfactor seconds']:.2f}"
+                  if "pyviewfactor" in r else "- | -")
+        lines.append(f"| {label} | {thousands(r['triangles'])} | {r['factor']:.6f} | "
+                     f"{scientific(r['error'])} | {r['seconds']:.2f} | {theirs} |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,52 @@
+"""README tables written by their benches (prosim.bench.readme, issue 25)."""
+import pytest
+
+import prosim.bench as bench
+import prosim.bench.viewfactors as viewfactors
+from prosim.bench.readme import README, replace_table, tables
+from prosim.errors import ProsimError
+
+
+def test_every_marked_table_in_the_readme_is_one_a_bench_writes():
+    marked = tables()
+    assert set(marked) == set(bench.README_TABLES)
+    assert all(block.count("\n| ") >= 3 for block in marked.values())
+
+
+def test_the_viewfactors_table_is_the_one_its_function_makes(monkeypatch):
+    """The table's columns and its labels are the function's, so the README's block is what
+    a run writes (its figures are the full run's, which takes minutes)."""
+    monkeypatch.setattr(viewfactors, "_pyviewfactor", lambda: None)
+    records = [{"case": "parallel plates", "triangles": 10082, "factor": 0.1998334,
+                "error": 8.04e-6, "seconds": 2.681},
+               {"case": "parallel plates", "triangles": 1152, "factor": 0.19989,
+                "error": 7.0e-5, "seconds": 0.14, "pyviewfactor": 0.1998,
+                "pyviewfactor error": 3.4e-11, "pyviewfactor seconds": 11.4},
+               {"case": "plates shaded midway", "triangles": 200, "factor": 0.11, "error": 1e-4,
+                "seconds": 0.05}]
+    made = viewfactors.readme_table(records, 119.0)
+    assert made.startswith("`prosim bench viewfactors`: 1 min 59 s here, ")
+    assert "| parallel plates (C-11) | 10 082 | 0.199833 | 8.0e-6 | 2.68 | - | - |" in made
+    assert "| parallel plates | 1 152 | 0.199890 | 7.0e-5 | 0.14 | 3.4e-11 | 11.40 |" in made
+    assert "| plates shaded midway | 200 |" in made
+    header = [line for line in made.splitlines() if line.startswith("| case")]
+    assert header and header[0] in tables()["viewfactors"]
+
+
+def test_a_table_replaces_only_what_its_markers_hold(tmp_path):
+    readme = tmp_path / "README.md"
+    readme.write_text("intro\n<!-- table: prosim bench viewfactors -->\nold\n"
+                      "<!-- end table -->\nafter\n")
+    replace_table("viewfactors", "| new |\n", readme)
+    assert readme.read_text() == ("intro\n<!-- table: prosim bench viewfactors -->\n| new |\n"
+                                  "<!-- end table -->\nafter\n")
+    with pytest.raises(ProsimError, match="0 tables marked.*solvers"):
+        replace_table("solvers", "| x |\n", readme)
+
+
+def test_readme_refuses_quick_figures_and_benches_it_does_not_quote():
+    with pytest.raises(ProsimError, match="leave out --quick"):
+        bench.run("viewfactors", quick=True, readme=True)
+    with pytest.raises(ProsimError, match="quotes no table of bench 'scenes'"):
+        bench.run("scenes", readme=True)
+    assert README.exists()
