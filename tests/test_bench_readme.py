@@ -50,3 +50,25 @@ def test_readme_refuses_quick_figures_and_benches_it_does_not_quote():
     with pytest.raises(ProsimError, match="quotes no table of bench 'scenes'"):
         bench.run("scenes", readme=True)
     assert README.exists()
+
+
+def test_the_solvers_table_is_the_one_its_function_makes():
+    import prosim.bench.solvers as solvers
+
+    def record(scene, n, solver, seconds, steps, mib=10):
+        return {"scene": scene, "patches": n, "solver": solver, "seconds": seconds,
+                "steps": steps, "extra bytes": mib * 2 ** 20}
+
+    records = [record("room", 2258, name, t, k) for name, t, k in (
+        ("direct", 1.031, 1), ("cg", 0.24, 5), ("gauss_seidel", 0.45, 13), ("jacobi", 0.18, 27),
+        ("southwell", 1.04, 12), ("progressive", 1.3, 273))]
+    records += [record("room", 9639, name, t, k) for name, t, k in (
+        ("direct", 28.5, 1), ("cg", 3.26, 6), ("gauss_seidel", 8.88, 16), ("jacobi", 2.42, 30),
+        ("southwell", 40.9, 17), ("progressive", 30.5, 1586))]
+    records[0]["extra bytes"] = 91 * 2 ** 20
+    made = solvers.readme_table({"stored": records, "matrix free": {}}, 300)
+    assert ("| room, 2 258 patches | 1.03 s, 91 MiB | 0.24 s, 5 steps | 0.45 s, 13 | "
+            "**0.18 s**, 27 | 1.04 s, 12 | 1.3 s, 27 300 shots |") in made
+    assert "| room, 9 639 | 28.5 s, 10 MiB | 3.26 s, 6 |" in made and "158 600 |" in made
+    header = [line for line in made.splitlines() if line.startswith("| case")]
+    assert header and header[0] in tables()["solvers"]

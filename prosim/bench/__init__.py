@@ -16,12 +16,14 @@ from .adaptive import bench_adaptive, refuse_earlier_pictures
 from .formfactors import bench_formfactors
 from .hierarchical import bench_hierarchical
 from .readme import replace_table
-from .viewfactors import bench_viewfactors, readme_table
+from .viewfactors import bench_viewfactors
+from .viewfactors import readme_table as viewfactors_table
 from .hierarchical import refuse_earlier_pictures as refuse_earlier_hierarchical
 from .peers import bench_peers
 from .plots import plot_all
 from .scaling import bench_scaling
 from .solvers import bench_solvers
+from .solvers import readme_table as solvers_table
 
 
 def _median_time(function, repeats):
@@ -162,7 +164,8 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     return record
 
 
-README_TABLES = {"viewfactors": readme_table}     # benches whose table the README quotes
+# the benches whose tables the README quotes
+README_TABLES = {"viewfactors": viewfactors_table, "solvers": solvers_table}
 
 
 def _into_readme(what: str, quick: bool):

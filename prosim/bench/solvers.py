@@ -27,6 +27,7 @@ from ..records import FormFactors, Solution
 from ..scene.loader import load_scene
 from ..solvers import SOLVERS, choose, get_solver, solve
 from ..solvers.base import make_problem
+from .readme import minutes, thousands
 
 CASES = {"room": (1.0, 0.14), "cornell_box": (0.04, 0.017)}
 QUICK_CASES = {"room": (1.0,), "cornell_box": (0.04,)}
@@ -35,6 +36,7 @@ SHOTS = 100                                # progressive: shots a recorded step
 MATRIX_FREE = ("room", 0.09, 0.05)         # scene, max_edge (21 651 patches), tol
 QUICK_MATRIX_FREE = ("room", 0.3, 0.2)
 ORDER = ("direct", "cg", "gauss_seidel", "jacobi", "southwell", "progressive")
+HEADINGS = {"cg": "cg (BiCGSTAB)", "progressive": f"progressive ({SHOTS} shots a step)"}
 
 
 def bench_solvers(quick=False) -> dict:
@@ -143,3 +145,34 @@ def _matrix_free(quick):
           f"{solution.history['residual'][-1]:.3f}", flush=True)
     return {"scene": scene_name, "patches": patches.n, "shots": solution.steps * shots,
             "seconds": seconds, "peak bytes": highest, "tol": tol}
+
+
+def readme_table(figures: dict, seconds: float) -> str:
+    """The README's table of a full run (:mod:`prosim.bench.readme`): a row per case, a
+    column per solver: seconds and steps (direct: its memory; progressive: its shots),
+    the fastest in bold."""
+    records = figures["stored"]
+    cases = list(dict.fromkeys((r["scene"], r["patches"]) for r in records))
+    lines = [f"`prosim bench solvers`: {minutes(seconds)} here, {os.cpu_count()} cores; hemicube "
+             f"32 factors; to a relative residual of {TOL:g}; each solver in a process of its "
+             "own; MiB is what the solve adds to the process's memory peak:", "",
+             "| case | " + " | ".join(HEADINGS.get(n, n) for n in ORDER) + " |",
+             "|---|" + "---|" * len(ORDER)]
+    for k, (scene, n) in enumerate(cases):
+        row = {r["solver"]: r for r in records if (r["scene"], r["patches"]) == (scene, n)}
+        fastest = min(row.values(), key=lambda r: r["seconds"])["solver"]
+        cells = []
+        for name in ORDER:
+            r = row[name]
+            time_ = f"{r['seconds']:.3g} s"
+            time_ = f"**{time_}**" if name == fastest else time_
+            if name == "direct":
+                what = f"{thousands(round(r['extra bytes'] / 2 ** 20))} MiB"
+            elif name == "progressive":
+                what = f"{thousands(r['steps'] * SHOTS)}" + (" shots" if k == 0 else "")
+            else:
+                what = f"{r['steps']}" + (" steps" if k == 0 and name == "cg" else "")
+            cells.append(f"{time_}, {what}")
+        label = f"{scene}, {thousands(n)}" + (" patches" if k == 0 else "")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
