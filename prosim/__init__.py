@@ -16,7 +16,7 @@ from .records import Camera, FormFactors, Patches, Scene, Solution
 from .render import render
 from .scene.loader import load_scene
 from .solvers import solve as _solve_system
-from . import hierarchical
+from . import adaptive, hierarchical  # noqa: F401 (so that prosim.adaptive.refine works)
 
 
 def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gauss_seidel",
