@@ -103,10 +103,13 @@ def _is_check(source: str) -> bool:
     return "check(" in source or "check_that(" in source
 
 
-def probe_wrong_answers(path, timeout: int = 600) -> list[dict]:
+def probe_wrong_answers(path, timeout: int = 600, notebook=None) -> list[dict]:
     """Run a lesson cell by cell; after each exercise's check cell has accepted the right
     answer, put each of its wrong answers (see the module's text) in the solution's place,
-    run the cells from there to the check again, and then the right answer back.
+    run the cells from there to the check again, and then the right answer back. A cell
+    that fails with the right answer raises CellExecutionError, as :func:`execute` does,
+    so one probe is also the lesson's run: ``notebook`` (as :func:`read` gives it) ends
+    with the outputs of the right answers, for a look at them afterwards.
 
     Returns
     -------
@@ -120,7 +123,7 @@ def probe_wrong_answers(path, timeout: int = 600) -> list[dict]:
     from nbclient.exceptions import CellExecutionError
     from nbformat.v4 import new_code_cell
 
-    notebook = read(path)
+    notebook = read(path) if notebook is None else notebook
     client = NotebookClient(notebook, timeout=timeout, kernel_name="python3",
                             extra_arguments=["--IPKernelApp.log_level=ERROR"],
                             resources={"metadata": {"path": str(Path(path).parent)}})
@@ -129,7 +132,8 @@ def probe_wrong_answers(path, timeout: int = 600) -> list[dict]:
     results, solution, exercise = [], None, 0
 
     def run(source, index):
-        client.execute_cell(new_code_cell(source), index)
+        cell = new_code_cell(source, metadata=dict(notebook.cells[index].metadata))
+        client.execute_cell(cell, index)
 
     with client.setup_kernel():
         for index, (kind, source) in enumerate(cells):

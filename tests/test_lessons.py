@@ -6,13 +6,17 @@ import pytest
 
 from prosim.errors import ProsimError
 from prosim.lesson_figures import unbacked_figures
-from prosim.lessons import FOLDER, execute, lessons, read, student_copy, write_student_copies
+from prosim.lessons import (FOLDER, execute, lessons, probe_wrong_answers, read, student_copy,
+                            write_student_copies)
 
 
 @pytest.mark.parametrize("lesson", lessons(), ids=lambda p: p.stem)
-def test_every_lesson_runs_with_its_solutions(lesson, executed_lessons):
+def test_every_lesson_runs_with_its_solutions(lesson, executed_lessons, probed_lessons):
+    """One run per lesson: cell by cell, trying each exercise's wrong answers on the way
+    (tests/test_wrong_answers.py reads what they did); a failing cell with a right answer
+    raises with its traceback."""
     notebook = read(lesson)
-    execute(lesson, notebook=notebook)          # a failing cell raises with its traceback
+    probed_lessons[lesson.stem] = probe_wrong_answers(lesson, notebook=notebook)
     executed_lessons[lesson.stem] = notebook
 
 

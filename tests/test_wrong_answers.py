@@ -16,8 +16,10 @@ def test_some_lessons_list_wrong_answers_and_no_student_copy_keeps_them():
 
 
 @pytest.mark.parametrize("lesson", LISTED, ids=lambda p: p.stem)
-def test_every_check_rejects_its_wrong_answers(lesson):
-    results = probe_wrong_answers(lesson)
+def test_every_check_rejects_its_wrong_answers(lesson, probed_lessons):
+    results = probed_lessons.get(lesson.stem)
+    if results is None:                # tests/test_lessons.py did not run it
+        results = probe_wrong_answers(lesson)
     by_exercise = {}
     for r in results:
         by_exercise.setdefault(r["exercise"], []).append(r)
