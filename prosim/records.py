@@ -64,6 +64,15 @@ class Camera:
                 or not 1.0 <= float(self.fov) <= 170.0:
             raise SceneError(f"camera fov is {self.fov!r} degrees; use a value in [1, 170]")
 
+    def frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The unit vectors (3,) along which the camera looks, to its right and up in its
+        picture (the given ``up`` made square to the view)."""
+        forward = np.subtract(self.target, self.eye)
+        forward /= np.linalg.norm(forward)
+        right = np.cross(forward, self.up)
+        right /= np.linalg.norm(right)
+        return forward, right, np.cross(right, forward)
+
 
 @dataclass(frozen=True)
 class Scene:

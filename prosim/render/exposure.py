@@ -31,17 +31,13 @@ def seen_patches(patches: Patches, camera: Camera, size=SIZE) -> np.ndarray:
     """(height, width) int: the patch each pixel of a ``size`` picture from ``camera``
     shows (a ray through the pixel's centre), -1 where it shows none."""
     width, height = size
-    eye, target, up = (np.asarray(v, float) for v in (camera.eye, camera.target, camera.up))
-    forward = (target - eye) / np.linalg.norm(target - eye)
-    right = np.cross(forward, up)
-    right /= np.linalg.norm(right)
-    true_up = np.cross(right, forward)
+    forward, right, true_up = camera.frame()
     half = np.tan(np.radians(camera.fov) / 2)            # the vertical field, as pyvista's
     x = ((np.arange(width) + 0.5) / width * 2 - 1) * half * width / height
     y = (1 - (np.arange(height) + 0.5) / height * 2) * half
     directions = (forward + x[None, :, None] * right + y[:, None, None] * true_up).reshape(-1, 3)
     directions /= np.linalg.norm(directions, axis=1)[:, None]
-    origins = np.broadcast_to(eye, directions.shape)
+    origins = np.broadcast_to(np.asarray(camera.eye), directions.shape)
     hit = Visibility.of(patches).first_patch(origins, directions, through_back_faces=True)
     return hit.reshape(height, width)
 

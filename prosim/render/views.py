@@ -246,12 +246,8 @@ def _colouring(quantity, values: np.ndarray, bar: bool, areas=None, label=None,
 def pixels(camera: Camera, size, points: np.ndarray) -> np.ndarray:
     """(p, 2) int (column, row) where ``points`` (p, 3) appear in a ``size`` picture from
     ``camera`` (a pinhole: the vertical field of view is ``camera.fov``, as pyvista's)."""
-    eye, target, up = (np.asarray(v, float) for v in (camera.eye, camera.target, camera.up))
-    forward = (target - eye) / np.linalg.norm(target - eye)
-    right = np.cross(forward, up)
-    right /= np.linalg.norm(right)
-    true_up = np.cross(right, forward)
-    d = np.asarray(points, float) - eye
+    forward, right, true_up = camera.frame()
+    d = np.asarray(points, float) - np.asarray(camera.eye)
     depth = d @ forward
     half = np.tan(np.radians(camera.fov) / 2)
     width, height = size
