@@ -32,10 +32,19 @@ def play(draw: Callable, **sliders):
 
     Returns
     -------
-    The first drawing's value (a check cell can look at it).
+    The first drawing's value (a check cell can look at it). Assign it
+    (``shown = play(...)``): a cell that ends in ``play(...)`` would show it a second time.
     """
     import ipywidgets
     from IPython.display import display
+
+    from .errors import ProsimError
+
+    for name, slider in sliders.items():
+        if not isinstance(slider, ipywidgets.ValueWidget):
+            raise ProsimError(f"play: {name}={slider!r} is not a slider; give a widget, e.g. "
+                              f"{name}=ipywidgets.FloatSlider(value={slider!r}, min=..., "
+                              "max=...)")
 
     def shown(**values):
         result = draw(**values)

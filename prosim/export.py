@@ -18,8 +18,9 @@ in each file (trimesh writes PLY, glTF and OBJ; pyvista the VTK file):
               of the sRGB colours, as MeshLab and Blender read them); no texture
 ============  ===========================================================================
 
-The exposure is the picture's (:func:`prosim.photometry.auto_exposure`, or the one given),
-so the colours are what ``prosim run``'s pictures show. Files are written under a temporary
+The exposure is that of the picture from the scene's camera
+(:func:`prosim.render.exposure.view_exposure`, or the one given), so the colours are what
+``prosim run``'s pictures show. Files are written under a temporary
 name and renamed into place; an existing file is refused unless ``force``.
 
 ``solution.export(path)`` is this function too (as trimesh's ``mesh.export``): it is
@@ -36,7 +37,7 @@ from .errors import ProsimError
 from .files import refuse_overwrite, replacing
 from .geometry import split_quads
 from .patches.smoothing import vertex_radiosity
-from .photometry import auto_exposure
+from .render.exposure import view_exposure
 from .records import Solution
 from .render.tonemap import tone_map
 
@@ -70,7 +71,7 @@ def export(solution: Solution, path, exposure: float | None = None,
     refuse_overwrite(path, force, "an earlier export")
     patches = solution.patches
     if exposure is None:
-        exposure = auto_exposure(patches, solution.radiosity)
+        exposure = view_exposure(patches, solution.radiosity)
     points, corners, values = vertex_radiosity(patches, solution.radiosity)
     colours = tone_map(values, exposure)                                    # (m, 3) uint8
     with replacing(path) as part:

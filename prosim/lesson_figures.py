@@ -21,7 +21,7 @@ import re
 
 NUMBER = re.compile(
     r"(?<![\w.^_{\-−/])"                         # not inside a word, an exponent or a name
-    r"([-−]?(?:\d{1,3}(?:[  ]\d{3})+|\d+)(?:\.\d+)?(?:e[-−+]?\d+)?)"
+    r"([-−]?(?:\d{1,3}(?:[ \u00a0\u202f]\d{3})+|\d+)(?:\.\d+)?(?:e[-−+]?\d+)?)"
     r"(?![\w.]*\d)(?![\w(])"                     # not the start of a word or a call
     r"(\s?%)?")
 NOT_FIGURES = re.compile(
@@ -37,7 +37,7 @@ ANY_NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:[eE][-−+]?\d+)?")
 
 def _value(text: str) -> tuple[float, float, bool]:
     """A figure's value, the half-width of its rounding and whether it is an integer."""
-    text = text.replace("−", "-").replace(" ", "").replace(" ", "")
+    text = re.sub(r"[ \u00a0\u202f]", "", text.replace("−", "-"))
     mantissa, _, exponent = text.partition("e")
     decimals = len(mantissa.partition(".")[2])
     scale = 10.0 ** int(exponent) if exponent else 1.0

@@ -20,6 +20,7 @@ from .compare import compare
 from .errors import ProsimError
 from .formfactors import form_factors
 from .patches import make_patches
+from .quick import quick as quick_mode
 from .render.plots import comparison
 from .render.preview import preview
 from .run import run
@@ -124,8 +125,12 @@ RECIPES = (
 
 
 def chosen(names=()) -> list[Recipe]:
-    """The recipes whose names hold any of ``names`` (all without names)."""
-    picked = [r for r in RECIPES if not names or any(n in r.name for n in names)]
+    """The recipes named (all without names): each name picks the recipe of that name, or
+    where there is none, the recipes whose names hold it ("room" is the room recipe
+    alone, not room_preview and room_pareto too; "hierarchical" is hierarchical_shadows)."""
+    exact = {r.name for r in RECIPES}
+    picked = [r for r in RECIPES if not names or any(
+        r.name == n if n in exact else n in r.name for n in names)]
     if not picked:
         raise ProsimError(f"no picture recipe matches {list(names)}; the recipes are "
                           f"{[r.name for r in RECIPES]} (prosim pictures --list)")
@@ -136,6 +141,12 @@ def make_pictures(names=(), out=DOCS, force: bool = False) -> list[Path]:
     """Run the chosen recipes, writing their pictures into ``out``; returns the files."""
     out = Path(out)
     recipes = chosen(names)
+    if out == DOCS and quick_mode():
+        raise ProsimError("the docs' pictures are made at full settings: unset PROSIM_QUICK "
+                          "(its lower resolutions would go into them), or give --out FOLDER")
+    if out == DOCS and not DOCS.parent.joinpath("README.md").is_file():
+        raise ProsimError(f"{DOCS} is not in a source checkout (prosim is installed as a "
+                          "package): give --out FOLDER, or run it from a clone")
     there = [out / f for r in recipes for f in r.files if (out / f).exists()]
     if there and not force:
         raise ProsimError(f"{there[0]} exists (and {len(there) - 1} more): give --force to "

@@ -3,7 +3,7 @@ import pytest
 
 import prosim.bench as bench
 import prosim.bench.viewfactors as viewfactors
-from prosim.bench.readme import README, replace_table, tables
+from prosim.bench.readme import replace_table, tables
 from prosim.errors import ProsimError
 
 
@@ -29,6 +29,9 @@ def test_the_viewfactors_table_is_the_one_its_function_makes(monkeypatch):
     assert "| parallel plates (C-11) | 10 082 | 0.199833 | 8.0e-6 | 2.68 | - | - |" in made
     assert "| parallel plates | 1 152 | 0.199890 | 7.0e-5 | 0.14 | 3.4e-11 | 11.40 |" in made
     assert "| plates shaded midway | 200 |" in made
+    assert ("The largest error is 1.0e-4 (plates shaded midway, 200 triangles a surface); the "
+            "slowest mesh of 5 000 triangles a surface or more took 2.7 s (parallel plates)"
+            ) in " ".join(made.split())
     header = [line for line in made.splitlines() if line.startswith("| case")]
     assert header and header[0] in tables()["viewfactors"]
 
@@ -44,12 +47,26 @@ def test_a_table_replaces_only_what_its_markers_hold(tmp_path):
         replace_table("solvers", "| x |\n", readme)
 
 
+def test_a_lost_end_marker_never_lets_a_table_eat_the_next(tmp_path):
+    readme = tmp_path / "README.md"
+    text = ("<!-- table: prosim bench viewfactors -->\nold\n\n"
+            "<!-- table: prosim bench solvers -->\n| s |\n<!-- end table -->\n")
+    readme.write_text(text)
+    with pytest.raises(ProsimError, match="0 tables marked.*viewfactors"):
+        replace_table("viewfactors", "| new |\n", readme)
+    assert readme.read_text() == text
+
+
+def test_readme_outside_a_checkout_is_named(tmp_path):
+    with pytest.raises(ProsimError, match="source checkout.*clone"):
+        replace_table("solvers", "| x |\n", tmp_path / "README.md")
+
+
 def test_readme_refuses_quick_figures_and_benches_it_does_not_quote():
     with pytest.raises(ProsimError, match="leave out --quick"):
         bench.run("viewfactors", quick=True, readme=True)
     with pytest.raises(ProsimError, match="quotes no table of bench 'scenes'"):
         bench.run("scenes", readme=True)
-    assert README.exists()
 
 
 def test_the_solvers_table_is_the_one_its_function_makes():
@@ -66,7 +83,15 @@ def test_the_solvers_table_is_the_one_its_function_makes():
         ("direct", 28.5, 1), ("cg", 3.26, 6), ("gauss_seidel", 8.88, 16), ("jacobi", 2.42, 30),
         ("southwell", 40.9, 17), ("progressive", 30.5, 1586))]
     records[0]["extra bytes"] = 91 * 2 ** 20
-    made = solvers.readme_table({"stored": records, "matrix free": {}}, 300)
+    records[5]["unshot 0.1 seconds"] = 0.1412
+    free = {"scene": "room", "patches": 21651, "shots": 57000, "seconds": 223.4,
+            "peak bytes": 493 * 2 ** 20, "tol": 0.05}
+    made = solvers.readme_table({"stored": records, "matrix free": free}, 300)
+    assert "10 % unshot power after 0.14 s at 2 258 patches (room)" in " ".join(made.split())
+    assert "to a relative residual of 1e-6;" in " ".join(made.split())
+    assert ("`room` at 21 651 patches (the matrix would take 3.5 GiB): hemicube rows on demand, "
+            "57 000 shots (3.9 ms each) to an unshot radiosity of 5 % in 223 s, the process "
+            "peaking at 493 MiB") in " ".join(made.split())
     assert ("| room, 2 258 patches | 1.03 s, 91 MiB | 0.24 s, 5 steps | 0.45 s, 13 | "
             "**0.18 s**, 27 | 1.04 s, 12 | 1.3 s, 27 300 shots |") in made
     assert "| room, 9 639 | 28.5 s, 10 MiB | 3.26 s, 6 |" in made and "158 600 |" in made

@@ -34,4 +34,14 @@ def test_a_figure_is_shown_once_and_closed():
 
     before = len(plt.get_fignums())
     figure = play(draw, k=ipywidgets.IntSlider(value=2, min=1, max=5))
-    assert hasattr(figure, "savefig") and len(plt.get_fignums()) == before
+    assert figure.axes[0].lines[0].get_xdata()[-1] == 2         # drawn at the slider's value
+    assert len(plt.get_fignums()) == before                      # and closed: not shown twice
+
+
+def test_a_value_that_is_no_slider_is_named_with_the_fix():
+    import pytest
+
+    from prosim.errors import ProsimError
+
+    with pytest.raises(ProsimError, match=r"rho=0.5 is not a slider.*FloatSlider\(value=0.5"):
+        play(lambda rho: str(rho), rho=0.5)

@@ -28,3 +28,15 @@ def test_a_recipe_writes_its_picture_and_refuses_to_overwrite_it(tmp_path):
 def test_an_unknown_recipe_is_named_with_the_known_ones():
     with pytest.raises(ProsimError, match="no picture recipe matches.*room_preview"):
         chosen(["kitchen"])
+
+
+def test_a_name_picks_its_own_recipe_before_those_that_hold_it():
+    assert [r.name for r in chosen(["room"])] == ["room"]
+    assert [r.name for r in chosen(["hierarchical"])] == ["hierarchical_shadows"]
+    assert {r.name for r in chosen(["room_p"])} == {"room_preview", "room_pareto"}
+
+
+def test_quick_pictures_never_go_into_docs(monkeypatch):
+    monkeypatch.setenv("PROSIM_QUICK", "1")
+    with pytest.raises(ProsimError, match="full settings: unset PROSIM_QUICK"):
+        make_pictures(["room_preview"], force=True)

@@ -15,7 +15,7 @@ from ..scene.loader import available_scenes, load_scene
 from .adaptive import bench_adaptive, refuse_earlier_pictures
 from .formfactors import bench_formfactors
 from .hierarchical import bench_hierarchical
-from .readme import replace_table
+from .readme import marked_block, replace_table
 from .viewfactors import bench_viewfactors
 from .viewfactors import readme_table as viewfactors_table
 from .hierarchical import refuse_earlier_pictures as refuse_earlier_hierarchical
@@ -175,6 +175,7 @@ def _into_readme(what: str, quick: bool):
     if quick or quick_mode():
         raise ProsimError("--readme writes a full run's figures: leave out --quick and "
                           "PROSIM_QUICK")
+    marked_block(what)              # before minutes of work: the markers are there
     start = time.perf_counter()
     records = benches()[what](quick=False)
     path = replace_table(what, README_TABLES[what](records, time.perf_counter() - start))

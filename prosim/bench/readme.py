@@ -14,13 +14,16 @@ there) and replaces what is between the markers with the table the bench's own
 from __future__ import annotations
 
 import re
+import textwrap
 from pathlib import Path
 
 from ..errors import ProsimError
 from ..files import write_text
 
 README = Path(__file__).resolve().parents[2] / "README.md"
-BLOCK = re.compile(r"(<!-- table: prosim bench (\w+) -->\n)(.*?)(<!-- end table -->)", re.S)
+# a block ends at the first end marker, and never holds another table's start marker
+BLOCK = re.compile(r"(<!-- table: prosim bench (\w+) -->\n)((?:(?!<!-- table:).)*?)"
+                   r"(<!-- end table -->)", re.S)
 
 
 def tables(readme: Path = README) -> dict[str, str]:
@@ -28,17 +31,34 @@ def tables(readme: Path = README) -> dict[str, str]:
     return {m.group(2): m.group(3) for m in BLOCK.finditer(Path(readme).read_text())}
 
 
-def replace_table(name: str, table: str, readme: Path = README) -> Path:
-    """Put ``table`` (markdown, ending in a newline) between bench ``name``'s markers."""
+def marked_block(name: str, readme: Path = README) -> re.Match:
+    """Bench ``name``'s one marked block in the README; a clear error where the README is
+    not there (prosim installed from a wheel, not a checkout) or the markers are not one
+    pair."""
     readme = Path(readme)
+    if not readme.is_file():
+        raise ProsimError(f"--readme writes into the README of a source checkout, and "
+                          f"{readme} is not there: run it from a clone of the repository")
     text = readme.read_text()
     blocks = [m for m in BLOCK.finditer(text) if m.group(2) == name]
     if len(blocks) != 1:
         raise ProsimError(f"{readme} has {len(blocks)} tables marked '<!-- table: prosim "
                           f"bench {name} -->' ... '<!-- end table -->'; it needs one")
-    block = blocks[0]
+    return blocks[0]
+
+
+def replace_table(name: str, table: str, readme: Path = README) -> Path:
+    """Put ``table`` (markdown, ending in a newline) between bench ``name``'s markers."""
+    readme = Path(readme)
+    block = marked_block(name, readme)
+    text = readme.read_text()
     text = text[:block.start(3)] + table + text[block.end(3):]
     return write_text(readme, text)
+
+
+def caption(text: str) -> str:
+    """A table's caption, wrapped at the README's width."""
+    return textwrap.fill(text, width=92)
 
 
 def thousands(n: int) -> str:
@@ -46,10 +66,10 @@ def thousands(n: int) -> str:
     return f"{n:,}".replace(",", " ")
 
 
-def scientific(x: float) -> str:
-    """1 significant decimal, as the README writes it: 8.0e-6, -2.0e-5, 3.4e-11."""
+def scientific(x: float, decimals: int = 1) -> str:
+    """As the README writes it: 8.0e-6, -2.0e-5, 3.4e-11 (1e-6 with no decimals)."""
     return re.sub(r"e([+-])0*(\d)", lambda m: "e" + m.group(1).replace("+", "") + m.group(2),
-                  f"{x:.1e}")
+                  f"{x:.{decimals}e}")
 
 
 def minutes(seconds: float) -> str:

@@ -27,12 +27,13 @@ from ..records import FormFactors, Solution
 from ..scene.loader import load_scene
 from ..solvers import SOLVERS, choose, get_solver, solve
 from ..solvers.base import make_problem
-from .readme import minutes, thousands
+from .readme import caption, minutes, scientific, thousands
 
 CASES = {"room": (1.0, 0.14), "cornell_box": (0.04, 0.017)}
 QUICK_CASES = {"room": (1.0,), "cornell_box": (0.04,)}
 TOL = 1e-6
 SHOTS = 100                                # progressive: shots a recorded step
+UNSHOT = (0.1, 0.01, 1e-3)                 # progressive: seconds to these unshot shares
 MATRIX_FREE = ("room", 0.09, 0.05)         # scene, max_edge (21 651 patches), tol
 QUICK_MATRIX_FREE = ("room", 0.3, 0.2)
 ORDER = ("direct", "cg", "gauss_seidel", "jacobi", "southwell", "progressive")
@@ -81,7 +82,10 @@ def _table(quick):
                     records.append({"scene": scene_name, "patches": patches.n, "solver": name,
                                     "steps": solution.steps, "seconds": seconds,
                                     "extra bytes": extra, "max difference to direct": error,
-                                    "residual": float(solution.history["residual"][-1])})
+                                    "residual": float(solution.history["residual"][-1]),
+                                    **({f"unshot {p:g} seconds": t for p, t in
+                                        _unshot_seconds(solution, UNSHOT).items()}
+                                       if name == "progressive" else {})})
                 picked, _, why = choose(make_problem(patches, F))
                 print(f"auto picks {picked}: {why}")
     return records
@@ -108,15 +112,20 @@ def _one_solver(case, name, knobs):
     return dataclasses.replace(solution, patches=None), seconds, extra
 
 
+def _unshot_seconds(solution, levels) -> dict[float, float]:
+    """Progressive refinement's seconds until its unshot power fell to each of ``levels``
+    (shares of the emitted), for those it reached: {level: seconds}."""
+    unshot = solution.history["unshot"] / solution.history["unshot"][0]
+    t = solution.history["seconds"]
+    return {p: float(t[np.argmax(unshot <= p)]) for p in levels if (unshot <= p).any()}
+
+
 def _notes(name, solution, error, reciprocal):
     note = f"max diff to direct {error:.1e}"
     if name == "cg" and not reciprocal:
         note += " (BiCGSTAB: the hemicube's factors are not reciprocal)"
     if name == "progressive":    # it shoots the matrix's columns: F's own system, as direct
-        unshot = solution.history["unshot"] / solution.history["unshot"][0]
-        t = solution.history["seconds"]
-        marks = [f"{p:g}: {t[np.argmax(unshot <= p)]:.2f} s" for p in (0.1, 0.01, 1e-3)
-                 if (unshot <= p).any()]
+        marks = [f"{p:g}: {t:.2f} s" for p, t in _unshot_seconds(solution, UNSHOT).items()]
         note += "; unshot " + ", ".join(marks)
     return note
 
@@ -135,9 +144,7 @@ def _matrix_free(quick):
                      tol=tol, max_steps=10_000_000, shots_per_step=shots)
     seconds = time.perf_counter() - start
     highest = peak()
-    unshot = solution.history["unshot"] / solution.history["unshot"][0]
-    t = solution.history["seconds"]
-    marks = [f"{p:g}: {t[np.argmax(unshot <= p)]:.1f} s" for p in (0.5, 0.2, 0.1) if (unshot <= p).any()]
+    marks = [f"{p:g}: {t:.1f} s" for p, t in _unshot_seconds(solution, (0.5, 0.2, 0.1)).items()]
     print(f"  {solution.steps * shots} shots in {seconds:.1f} s "
           f"({seconds / (solution.steps * shots) * 1e3:.1f} ms a shot), process peak "
           f"{highest / 2 ** 20:.0f} MiB ({before / 2 ** 20:.0f} MiB before the solve, with the "
@@ -153,9 +160,10 @@ def readme_table(figures: dict, seconds: float) -> str:
     the fastest in bold."""
     records = figures["stored"]
     cases = list(dict.fromkeys((r["scene"], r["patches"]) for r in records))
-    lines = [f"`prosim bench solvers`: {minutes(seconds)} here, {os.cpu_count()} cores; hemicube "
-             f"32 factors; to a relative residual of {TOL:g}; each solver in a process of its "
-             "own; MiB is what the solve adds to the process's memory peak:", "",
+    lines = [caption(f"`prosim bench solvers`: {minutes(seconds)} here, {os.cpu_count()} "
+                     "cores; hemicube 32 factors; to a relative residual of "
+                     f"{scientific(TOL, 0)}; each solver in a process of its own; MiB is what "
+                     "the solve adds to the process's memory peak:"), "",
              "| case | " + " | ".join(HEADINGS.get(n, n) for n in ORDER) + " |",
              "|---|" + "---|" * len(ORDER)]
     for k, (scene, n) in enumerate(cases):
@@ -175,4 +183,18 @@ def readme_table(figures: dict, seconds: float) -> str:
             cells.append(f"{time_}, {what}")
         label = f"{scene}, {thousands(n)}" + (" patches" if k == 0 else "")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    first = next(r for r in records if r["solver"] == "progressive")
+    lines += ["", caption(
+        f"Progressive refinement has the image at 10 % unshot power after "
+        f"{first['unshot 0.1 seconds']:.2g} s at {thousands(first['patches'])} patches "
+        f"({first['scene']}).")]
+    free = figures["matrix free"]
+    if free:
+        lines += ["", caption(
+            f"With no matrix at all, `progressive` runs `{free['scene']}` at "
+            f"{thousands(free['patches'])} patches (the matrix would take "
+            f"{free['patches'] ** 2 * 8 / 2 ** 30:.1f} GiB): hemicube rows on demand, "
+            f"{thousands(free['shots'])} shots ({free['seconds'] / free['shots'] * 1e3:.1f} ms "
+            f"each) to an unshot radiosity of {free['tol'] * 100:g} % in {free['seconds']:.0f} s, "
+            f"the process peaking at {free['peak bytes'] / 2 ** 20:.0f} MiB.")]
     return "\n".join(lines) + "\n"

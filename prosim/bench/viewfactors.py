@@ -37,7 +37,7 @@ from ..formfactors.polygons import polygon_to_polygon
 from ..materials import Material
 from ..quick import quick as quick_mode
 from ..records import Patches
-from .readme import minutes, scientific, thousands
+from .readme import caption, minutes, scientific, thousands
 
 PLATES, QUICK_PLATES = (10, 24, 40, 71), (10, 24)      # squares a side: 2 n^2 triangles
 RINGS, QUICK_RINGS = (4, 8, 16), (4,)                  # rings of each 96-gon disc
@@ -213,8 +213,8 @@ def readme_table(records: list[dict], seconds: float) -> str:
     peer = (f"pyviewfactor {pvf.__version__} beside it up to {thousands(PEER_LIMIT)} "
             "triangles a surface, on its matrix over both meshes, without obstacles"
             if pvf is not None else "pyviewfactor not installed")
-    lines = [f"`prosim bench viewfactors`: {minutes(seconds)} here, {os.cpu_count()} cores, "
-             f"one run; {peer}:", "",
+    lines = [caption(f"`prosim bench viewfactors`: {minutes(seconds)} here, "
+                     f"{os.cpu_count()} cores, one run; {peer}:"), "",
              "| case | triangles a surface | factor | error | s | pyviewfactor error | s |",
              "|---|---|---|---|---|---|---|"]
     named = set()
@@ -227,4 +227,13 @@ def readme_table(records: list[dict], seconds: float) -> str:
                   if "pyviewfactor" in r else "- | -")
         lines.append(f"| {label} | {thousands(r['triangles'])} | {r['factor']:.6f} | "
                      f"{scientific(r['error'])} | {r['seconds']:.2f} | {theirs} |")
+    worst = max(records, key=lambda r: abs(r["error"]))
+    large = [r for r in records if r["triangles"] >= 5000]
+    summary = (f"The largest error is {scientific(abs(worst['error']))} ({worst['case']}, "
+               f"{thousands(worst['triangles'])} triangles a surface)")
+    if large:
+        slowest = max(large, key=lambda r: r["seconds"])
+        summary += (f"; the slowest mesh of 5 000 triangles a surface or more took "
+                    f"{slowest['seconds']:.1f} s ({slowest['case']})")
+    lines += ["", caption(summary + ".")]
     return "\n".join(lines) + "\n"

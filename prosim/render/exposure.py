@@ -22,9 +22,19 @@ import numpy as np
 from ..formfactors.visibility import Visibility
 from ..photometry import KEY, LUMINANCE, auto_exposure, weighted_percentile
 from ..records import Camera, Patches
+from ..scene.environment import default_camera
 
 SHARE = 0.03          # at most this share of the lit pixels a camera sees shows white
-SIZE = (160, 120)     # the item buffer the share is counted on: (width, height) pixels
+SIZE = (160, 120)     # the item buffer of a 4:3 picture: (width, height) pixels
+PIXELS = SIZE[0] * SIZE[1]      # about as many, at another picture's aspect
+
+
+def buffer_size(size) -> tuple[int, int]:
+    """The item buffer's (width, height) for a picture of ``size`` (width, height): its
+    aspect, about :data:`PIXELS` pixels (the picture's own where it has fewer)."""
+    width, height = (int(v) for v in size)
+    scale = min(1.0, (PIXELS / (width * height)) ** 0.5)
+    return max(1, round(width * scale)), max(1, round(height * scale))
 
 
 def seen_patches(patches: Patches, camera: Camera, size=SIZE) -> np.ndarray:
@@ -42,22 +52,28 @@ def seen_patches(patches: Patches, camera: Camera, size=SIZE) -> np.ndarray:
     return hit.reshape(height, width)
 
 
-def view_exposure(patches: Patches, radiosity: np.ndarray, cameras) -> float:
-    """The exposure of the rule above for pictures from ``cameras`` (a sequence of Camera):
-    the lowest that any of them asks for.
+def view_exposure(patches: Patches, radiosity: np.ndarray, cameras=None,
+                  size=SIZE) -> float:
+    """The exposure of the rule above for pictures from ``cameras`` (a sequence of Camera;
+    default: the scene's camera, as a picture without one is taken): the lowest that any of
+    them asks for.
 
     Parameters
     ----------
     patches : Patches
     radiosity : (n, 3) float
-    cameras : sequence of Camera
+    cameras : sequence of Camera, optional
+    size : (width, height)
+        The pictures' size: the pixels are counted at its aspect (:func:`buffer_size`).
     """
+    if cameras is None:
+        cameras = [patches.camera or default_camera(patches.vertices)]
     radiosity = np.asarray(radiosity, float)
     exposure = auto_exposure(patches, radiosity)
     lit = patches.emission.max(axis=1) <= 0
     luminance = radiosity @ LUMINANCE
     for camera in cameras:
-        seen = seen_patches(patches, camera)
+        seen = seen_patches(patches, camera, buffer_size(size))
         pixels = np.bincount(seen[seen >= 0], minlength=patches.n).astype(float)
         shown = lit & (pixels > 0)
         if not shown.any():

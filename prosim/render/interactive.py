@@ -49,7 +49,8 @@ def view_3d(solution: Solution, filename=None, exposure: float | None = None,
     filename : str or Path, optional
         Also write the view there as a standalone HTML page.
     exposure : float, optional
-        As for :func:`prosim.render.render` (default :func:`auto_exposure`).
+        As for :func:`prosim.render.render` (default: the exposure its picture from the
+        scene's camera has, :func:`prosim.render.exposure.view_exposure`).
     size : (2,) int
         Width and height of the view in the notebook, in CSS pixels.
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import RenderError
 from ..files import replacing
-from ..photometry import LUMINANCE, auto_exposure, weighted_percentile
+from ..photometry import LUMINANCE, weighted_percentile
 from ..records import Camera, Patches, Solution
 from ..scene.environment import default_camera
 from .exposure import view_exposure
@@ -121,8 +121,9 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
     cameras : sequence of Camera or None
         One per frame (None: the scene's camera); a single one is used for every frame.
     radiosities : sequence of (n, 3) float, optional
-        A radiosity per frame (e.g. ``solution.states``), all shown at the exposure of the
-        solution's own radiosity (by default the lowest any of the cameras asks for), so that light is seen to build up; default: the solution's.
+        A radiosity per frame (e.g. ``solution.states``; default: the solution's own), all
+        shown at one exposure, that of the solution's own radiosity (by default the lowest
+        any of the cameras asks for), so that light is seen to build up.
     shading, wireframe, exposure, size, subdivisions, quantity, label, clim
         As for :func:`render`.
 
@@ -143,16 +144,18 @@ def render_frames(solution: Solution, cameras, radiosities=None, shading: str = 
             raise RenderError(f"camera {k} is {camera!r}, not a prosim Camera; make one with "
                               "prosim.Camera(eye=(x, y, z), target=(x, y, z))")
     cameras = [c or patches.camera or _default_camera(patches) for c in cameras]
-    if exposure is None and isinstance(quantity, str) and quantity == "radiosity":
-        exposure = view_exposure(patches, solution.radiosity, cameras)
+    drawn_as_radiosity = isinstance(quantity, str) and quantity == "radiosity"
+    if radiosities is not None and not drawn_as_radiosity:
+        raise RenderError("radiosities per frame are drawn as radiosity; leave quantity alone")
+    count = max(len(cameras), 1 if radiosities is None else len(radiosities))
+    if len(cameras) not in (1, count) or (radiosities is not None
+                                          and len(radiosities) not in (1, count)):
+        raise RenderError(f"{len(cameras)} cameras and {len(radiosities)} radiosities: give "
+                          "one of each per frame, or a single one to repeat")
+    if exposure is None and drawn_as_radiosity:
+        exposure = view_exposure(patches, solution.radiosity, cameras, size)
     values, paint = painting(solution, quantity, exposure)
     series = [values] if radiosities is None else [np.asarray(r, float) for r in radiosities]
-    if radiosities is not None and not (isinstance(quantity, str) and quantity == "radiosity"):
-        raise RenderError("radiosities per frame are drawn as radiosity; leave quantity alone")
-    count = max(len(cameras), len(series))
-    if len(cameras) not in (1, count) or len(series) not in (1, count):
-        raise RenderError(f"{len(cameras)} cameras and {len(series)} radiosities: give one of "
-                          "each per frame, or a single one to repeat")
     pv = pyvista()
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
     meshes = []                                  # (mesh, field, how its values are made)
@@ -211,7 +214,7 @@ def painting(solution: Solution, quantity, exposure):
                               f"one per patch; got shape {values.shape}")
         return values[:, None], lambda v: v[:, 0]
     if quantity == "radiosity":
-        exposure = auto_exposure(solution.patches, solution.radiosity) if exposure is None \
+        exposure = view_exposure(solution.patches, solution.radiosity) if exposure is None \
             else exposure
         tone_map(np.zeros(3), exposure)          # a bad exposure is named before any drawing
         return solution.radiosity, lambda v: tone_map(v, exposure)

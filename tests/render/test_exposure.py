@@ -5,7 +5,8 @@ import pytest
 
 import prosim
 from prosim.photometry import auto_exposure
-from prosim.render.exposure import SHARE, seen_patches, view_exposure, white_share
+from prosim.render.exposure import (SHARE, buffer_size, seen_patches, view_exposure,
+                                    white_share)
 from prosim.scene.loader import SCENES_DIR
 from prosim.testing import unit_cube
 
@@ -77,3 +78,32 @@ def test_the_item_buffer_sees_what_the_picture_shows():
     far_wall = set(np.flatnonzero(patches.normals[:, 1] < -0.5))
     shown = set(np.unique(behind[behind >= 0]))
     assert not shown & near_wall and far_wall <= shown
+
+
+def test_the_pixels_are_counted_at_the_pictures_own_aspect():
+    assert buffer_size((800, 600)) == (160, 120)
+    assert buffer_size((1600, 900)) == (185, 104)
+    assert buffer_size((64, 48)) == (64, 48)             # a small picture: its own pixels
+    patches = unit_cube(2)
+    radiosity = np.ones((patches.n, 3))
+    radiosity[np.abs(patches.normals[:, 2]) < 0.5] = 20.0         # bright walls
+    camera = prosim.Camera(eye=(0.5, 0.5, 0.5), target=(0.5, 0.5, 1.0), up=(0, 1, 0), fov=60)
+    four_by_three = view_exposure(patches, radiosity, [camera], (800, 600))  # the ceiling only
+    wide = view_exposure(patches, radiosity, [camera], (900, 300))           # walls at its sides
+    assert four_by_three == auto_exposure(patches, radiosity)
+    assert wide == pytest.approx(0.9 / 20.0)
+
+
+def test_a_3d_view_takes_the_pictures_exposure():
+    from prosim.render.tonemap import tone_map
+    from prosim.render.views import painting
+
+    scene = prosim.load_scene("hollow_pyramid")
+    patches = prosim.make_patches(scene)
+    solution = prosim.solve(patches, prosim.form_factors(patches, "hemicube", resolution=16),
+                            "auto")
+    rule = view_exposure(patches, solution.radiosity)
+    assert rule < auto_exposure(patches, solution.radiosity)    # the glass lowers it
+    _, paint = painting(solution, "radiosity", None)
+    assert np.array_equal(paint(solution.radiosity),
+                          tone_map(solution.radiosity, rule))
