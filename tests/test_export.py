@@ -10,8 +10,8 @@ from prosim.export import export
 from prosim.geometry import split_quads
 from prosim.formfactors import form_factors
 from prosim.patches.smoothing import vertex_radiosity
-from prosim.photometry import auto_exposure
 from prosim.records import Patches, Solution
+from prosim.render.exposure import view_exposure
 from prosim.render.tonemap import tone_map
 from prosim.testing import box_faces
 
@@ -31,7 +31,8 @@ def solution():
 
 def expected(solution):
     points, corners, values = vertex_radiosity(solution.patches, solution.radiosity)
-    return points, corners, values, tone_map(values, auto_exposure(solution.patches,
+    # the exposure of the picture from the scene's camera, as prosim run's pictures
+    return points, corners, values, tone_map(values, view_exposure(solution.patches,
                                                                    solution.radiosity))
 
 
