@@ -3,12 +3,12 @@ cannot drift).
 
 A *figure* is a number in the prose (markdown cells, outside inline code, math, links and
 HTML comments) that has a decimal point, a percent sign or at least two digits: "0.2395",
-"3.7 %", "16 steps". Section numbers, equation numbers, years and the like are not figures
-(:data:`NOT_FIGURES`). A figure is *backed* when a number the run printed, or a number in a
+"3.7 %", "16 steps". Section numbers, equation numbers "(4)", a point's coordinates
+"(0.5, 1, 2)", years and the like are not figures (:data:`NOT_FIGURES`, :data:`HIDDEN`). A figure is *backed* when a number the run printed, or a number in a
 code cell's source (a knob set there, or a value a check asserts), rounds to it at the
 figure's own precision: "3.7 %" is backed by 3.74, by 0.0368 (a fraction) and by 3.65, not by
-3.76. An integer is backed only by the same integer, or by a printed decimal that rounds to
-it.
+3.76 (only a percent is read as a fraction too). An integer is backed only by the same
+integer, or by a printed decimal that rounds to it.
 
 A figure that is not from this run (a value from the literature, a figure of another
 machine) is named in the same cell by a comment that says where it comes from::
@@ -26,11 +26,13 @@ NUMBER = re.compile(
     r"(\s?%)?")
 NOT_FIGURES = re.compile(
     r"(?:lesson|lessons|exercise|exercises|equation|equations|section|sections|issue|chapter|"
-    r"page|pages|pp\.|ch\.|table|figure|version|step|C-|lines?|\()\s*$", re.I)
+    r"page|pages|pp\.|ch\.|table|figure|version|step|C-|lines?)\s*$", re.I)
 YEAR = re.compile(r"^(1[89]\d\d|20\d\d)$")
 HIDDEN = [re.compile(p, re.S) for p in (
     r"<!--.*?-->", r"```.*?```", r"\$\$.*?\$\$", r"\$[^$\n]+\$", r"`[^`\n]+`",
-    r"\]\([^)]*\)", r"https?://\S+", r"\{[a-z]+\}`[^`]*`")]
+    r"\]\([^)]*\)", r"https?://\S+", r"\{[a-z]+\}`[^`]*`",
+    r"\(\d+[a-z]?\)",                                        # an equation's number: (4)
+    r"\((?:\s*[-−]?\d+(?:\.\d+)?\s*,)+\s*[-−]?\d+(?:\.\d+)?\s*\)")]  # a point: (0.5, 1, 2)
 EXEMPT = re.compile(r"<!--\s*not from this run:(.*?)-->", re.S)
 ANY_NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:[eE][-−+]?\d+)?")
 
@@ -87,7 +89,7 @@ def _printed(notebook) -> tuple[list[tuple[float, bool]], list[tuple[float, bool
 def _backs(figure, number) -> bool:
     _, value, half, integer, percent = figure
     y, y_integer = number
-    for scale in ((100.0, 1.0) if percent else (1.0, 100.0, 0.01)):
+    for scale in ((100.0, 1.0) if percent else (1.0,)):       # 3.7 % is 0.037, or 3.7
         if integer and y_integer:
             if abs(y) * scale == abs(value):
                 return True

@@ -19,6 +19,12 @@ def test_figures_are_numbers_with_a_point_a_percent_or_two_digits():
     assert [f[0] for f in prose_figures(prose)] == ["16", "1.875", "3.7 %", "10 082"]
 
 
+def test_a_figure_in_brackets_is_a_figure_but_a_point_or_an_equations_number_is_not():
+    prose = ("0.612 rendered (0.609 predicted, 12 288 cells), equation (4), from "
+             "(0.278, -0.8, 0.273); 10\u00a0082 with a non-breaking space.")
+    assert [f[0] for f in prose_figures(prose)] == ["0.612", "0.609", "12 288", "10\u00a0082"]
+
+
 def test_a_figure_is_backed_at_its_own_precision_in_any_of_the_usual_forms():
     def unbacked(prose, printed, source="x = 1"):
         return [u.split()[0] for u in unbacked_figures(ran(prose, source, printed))]
@@ -34,6 +40,8 @@ def test_a_figure_is_backed_at_its_own_precision_in_any_of_the_usual_forms():
     assert unbacked("10 082 triangles.", "10082 triangles\n") == []
     assert unbacked("An error of 0.5 %.", "", source="check(x, y, rtol=5e-3)") == []
     assert unbacked("An error of 0.4 %.", "", source="check(x, y, rtol=5e-3)") == ["0.4"]
+    assert unbacked("It takes 20 steps.", "fraction 0.2\n") == ["20"]    # no scaling by 100
+    assert unbacked("A ratio of 0.37.", "ratio 37\n") == ["0.37"]         # unless a percent
 
 
 def test_a_figure_from_elsewhere_is_named_with_its_source():
