@@ -281,12 +281,14 @@ def main(argv=None):
     b.add_argument("--quick", action="store_true", help="smaller cases, fewer repeats")
     b.add_argument("--out", default="prosim-bench", help="folder for bench.json and the plots")
     b.add_argument("--force", action="store_true", help="overwrite an earlier bench.json")
-    b.add_argument("--readme", action="store_true", help="write the bench's table into "
-                   "README.md from this run (full size; the README marks where)")
+    b.add_argument("--readme", action="store_true", help="write the bench's tables into "
+                   "README.md from this run (full size, or the settings the README names; "
+                   "the README marks where)")
     b.set_defaults(func=cmd_bench)
     pic = sub.add_parser("pictures", help="make the README's pictures (docs/) again, each by "
                          "its recipe")
-    pic.add_argument("names", nargs="*", help="only the recipes whose names hold these")
+    pic.add_argument("names", nargs="*", help="only these recipes (or, for a name that is "
+                     "no recipe's, those whose names hold it)")
     pic.add_argument("--out", default=str(pictures.DOCS), help="folder (default docs/)")
     pic.add_argument("--force", action="store_true", help="replace pictures already there")
     pic.add_argument("--list", action="store_true", help="say what each recipe makes and how")

@@ -9,8 +9,10 @@ from prosim.errors import ProsimError
 
 def test_every_marked_table_in_the_readme_is_one_a_bench_writes():
     marked = tables()
-    assert set(marked) == set(bench.README_TABLES)
-    assert all(block.count("\n| ") >= 3 for block in marked.values())
+    assert set(marked) == {marker for entries in bench.README_TABLES.values()
+                           for marker, _, _ in entries}
+    assert all(sum(line.startswith("| ") for line in block.splitlines()) >= 3
+               for block in marked.values())          # a heading and two rows at least
 
 
 def test_the_viewfactors_table_is_the_one_its_function_makes(monkeypatch):
@@ -97,3 +99,56 @@ def test_the_solvers_table_is_the_one_its_function_makes():
     assert "| room, 9 639 | 28.5 s, 10 MiB | 3.26 s, 6 |" in made and "158 600 |" in made
     header = [line for line in made.splitlines() if line.startswith("| case")]
     assert header and header[0] in tables()["solvers"]
+
+
+def test_the_peers_table_is_the_one_its_function_makes(monkeypatch):
+    from types import SimpleNamespace
+
+    import prosim.bench.peers as peers
+
+    pyviewfactor = SimpleNamespace(__version__="1.1.0")      # an optional extra, not in CI
+    monkeypatch.setattr(peers, "_pyviewfactor", lambda: pyviewfactor)
+
+    def record(tool, case, n, seconds, entry, rows, **more):
+        patches = 6 * n * n + (0 if case == "c" else 96)
+        return {"tool": tool, "case": case, "n": n, "patches": patches,
+                "seconds": seconds, "entry error": entry, "row-sum error": rows, **more}
+
+    records = [{"tool": "pyviewfactor", "case": "a", "seconds": 0.1, "entry error": 1e-9,
+                "compile seconds": 9.71},
+               record("pyviewfactor", "c", 8, 2.0, 1e-7, 1e-7),
+               record("pyviewfactor", "c", 16, 14.9, 9.2e-8, 9.2e-8),
+               record("pyviewfactor", "d", 16, 17.4, 8.8e-4, 2.3e-2),
+               record("prosim analytic", "c", 16, 2.01, 3.5e-14, 7.6e-14),
+               record("prosim nishita order=2,side=row,tol=1e-07", "d", 16, 2.61, 1e-4, 5e-6),
+               record("prosim nishita order=2,side=row,tol=1e-07", "c", 16, 0.75, 1.9e-9,
+                      2.3e-7)]
+    made = peers.readme_table(records, 75)
+    assert f"| pyviewfactor {pyviewfactor.__version__} | 14.9 | 9.2e-8 | 9.2e-8 | 17.4 | " \
+           "8.8e-4 | 2.3e-2 |" in made
+    assert "| `analytic` | 2.01 | 3.5e-14 | 7.6e-14 | (ignores occlusion) |  |  |" in made
+    assert '| `nishita` order 2, `side="row"` | 0.75 | 1.9e-9 | 2.3e-7 | 2.61 |' in made
+    assert "compiled first (9.7 s, not counted)" in " ".join(made.split())
+    header = [line for line in made.splitlines() if line.startswith("| tool")]
+    assert header and header[0] in tables()["peers"]
+
+
+def test_the_shadows_table_is_the_one_its_function_makes():
+    from prosim.bench.hierarchical import shadows_table
+
+    def record(scene, h, leaves, counts, areas):
+        return {"section": "shadows", "scene": scene, "patch size": h, "parameter": 1e-4,
+                "leaves": leaves, **{f"{c} leaves": n for c, n in zip(CLASSES, counts)},
+                **{f"{c} median area": a for c, a in zip(CLASSES, areas)},
+                "lit/penumbra median area": areas[0] / areas[1]}
+
+    from prosim.hierarchical.shadows import CLASSES
+    records = [record("room", 1.25, 6653, (969, 4890, 299), (0.00377, 0.00554, 0.0107)),
+               record("angled_boxes", 1.0, 4936, (4476, 157, 43), (0.00399, 0.00628, 0.00863)),
+               {"section": "scaling", "scene": "room"}]
+    made = shadows_table(records, 80)
+    for row in ("| `room` (h=1.25) | 1e-4 | 6 653 | 969 | 4 890 | 299 | 0.00377 | 0.00554 | "
+                "0.0107 |", "| `angled_boxes` (h=1.0) | 1e-4 | 4 936 | 4 476 | 157 | 43 | "
+                "0.00399 | 0.00628 | 0.00863 |"):
+        assert row in made and row in tables()["hierarchical_shadows"]
+    assert "a penumbra is 1.5 to 1.6 times the median lit leaf's" in " ".join(made.split())

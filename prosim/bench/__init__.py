@@ -15,11 +15,13 @@ from ..scene.loader import available_scenes, load_scene
 from .adaptive import bench_adaptive, refuse_earlier_pictures
 from .formfactors import bench_formfactors
 from .hierarchical import bench_hierarchical
+from .hierarchical import shadows_table as hierarchical_shadows_table
 from .readme import marked_block, replace_table
 from .viewfactors import bench_viewfactors
 from .viewfactors import readme_table as viewfactors_table
 from .hierarchical import refuse_earlier_pictures as refuse_earlier_hierarchical
 from .peers import bench_peers
+from .peers import readme_table as peers_table
 from .plots import plot_all
 from .scaling import bench_scaling
 from .solvers import bench_solvers
@@ -164,8 +166,21 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     return record
 
 
-# the benches whose tables the README quotes
-README_TABLES = {"viewfactors": viewfactors_table, "solvers": solvers_table}
+def _hierarchical_shadows():
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as pictures:       # prosim pictures makes docs/'s
+        return bench_hierarchical(out=pictures, cases={}, eps_values=(), thresholds=(),
+                                  leaves_eps=(), scaling_eps=())
+
+
+# the tables the README quotes, by bench: (marker, what runs, its table of what that printed)
+# (what runs: None, the bench at full size; else the run of the settings the README names)
+README_TABLES = {"viewfactors": [("viewfactors", None, viewfactors_table)],
+                 "solvers": [("solvers", None, solvers_table)],
+                 "peers": [("peers", None, peers_table)],
+                 "hierarchical": [("hierarchical_shadows", _hierarchical_shadows,
+                                   hierarchical_shadows_table)]}
 
 
 def _into_readme(what: str, quick: bool):
@@ -175,9 +190,12 @@ def _into_readme(what: str, quick: bool):
     if quick or quick_mode():
         raise ProsimError("--readme writes a full run's figures: leave out --quick and "
                           "PROSIM_QUICK")
-    marked_block(what)              # before minutes of work: the markers are there
-    start = time.perf_counter()
-    records = benches()[what](quick=False)
-    path = replace_table(what, README_TABLES[what](records, time.perf_counter() - start))
-    print(f"wrote the {what} table into {path}")
+    for marker, _, _ in README_TABLES[what]:
+        marked_block(marker)        # before minutes of work: the markers are there
+    records = []
+    for marker, run_it, table in README_TABLES[what]:
+        start = time.perf_counter()
+        records = run_it() if run_it is not None else benches()[what](quick=False)
+        path = replace_table(marker, table(records, time.perf_counter() - start))
+        print(f"wrote the {marker} table into {path}")
     return records

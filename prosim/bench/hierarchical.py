@@ -206,7 +206,8 @@ def bench_hierarchical(quick=False, out="prosim-bench/hierarchical", cases=None,
               f"{'umbra':>6s} {'median area: lit':>17s} {'penumbra':>9s} {'umbra':>9s} "
               f"{'lit/penumbra':>12s}", flush=True)
     for scene_name, (base, eps) in shadow_cases.items():
-        records.append(_shadows(scene_name, coarse_patches(scene_name, base), eps, out))
+        records.append({**_shadows(scene_name, coarse_patches(scene_name, base), eps, out),
+                        "patch size": base})
     return records
 
 
@@ -232,6 +233,31 @@ def _shadows(scene_name, patches, eps, out) -> dict:
             **{f"{name} leaves": mesh[name]["leaves"] for name in CLASSES},
             **{f"{name} median area": mesh[name]["median area"] for name in CLASSES},
             "lit/penumbra median area": ratio}
+
+
+def shadows_table(records: list[dict], seconds: float) -> str:
+    """The README's shadows table (:mod:`prosim.bench.readme`) of a run's "shadows" records:
+    a row per scene, its leaves classed lit, penumbra and umbra, and their median areas."""
+    from .readme import caption, minutes, thousands
+
+    rows = [r for r in records if r["section"] == "shadows"]
+    lines = [caption(f"`prosim bench hierarchical`, its shadows section: {minutes(seconds)} "
+                     f"here, {os.cpu_count()} cores, one run; hierarchical with the default "
+                     "min_area; lit at a direct visibility of the emitters of "
+                     f"{LIT} or more, umbra at {UMBRA} or less:"), "",
+             "| scene | eps | leaves | lit | penumbra | umbra | median area: lit | penumbra "
+             "| umbra |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        eps = f"{r['parameter']:.0e}".replace("e-0", "e-")
+        counts = " | ".join(thousands(r[f"{name} leaves"]) for name in CLASSES)
+        areas = " | ".join(f"{r[f'{name} median area']:.3g}" for name in CLASSES)
+        lines.append(f"| `{r['scene']}` (h={float(r['patch size'])}) | {eps} | "
+                     f"{thousands(r['leaves'])} | {counts} | {areas} |")
+    ratios = [1 / r["lit/penumbra median area"] for r in rows if r["penumbra leaves"]]
+    if ratios:
+        lines += ["", caption(f"The median leaf in a penumbra is {min(ratios):.2g} to "
+                              f"{max(ratios):.2g} times the median lit leaf's area.")]
+    return "\n".join(lines) + "\n"
 
 
 def _mib(nbytes):

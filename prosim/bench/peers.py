@@ -69,8 +69,9 @@ def bench_peers(quick=False) -> list[dict]:
     start = time.perf_counter()
     pyviewfactor_matrix(pairs["a"][0], occlusion=False)
     pyviewfactor_matrix(unit_cube(2, inner=0.5), occlusion=True)
+    compile_seconds = time.perf_counter() - start
     print(f"prosim bench peers: pyviewfactor {pvf.__version__} (numba compile on first use: "
-          f"{time.perf_counter() - start:.1f} s, not counted) beside PROSIM; "
+          f"{compile_seconds:.1f} s, not counted) beside PROSIM; "
           f"{os.cpu_count()} cores", flush=True)
     tools = {"pyviewfactor": None}
     for m, k in OURS.items():
@@ -90,7 +91,8 @@ def bench_peers(quick=False) -> list[dict]:
         for case, (patches, exact) in pairs.items():
             F, seconds = measure(tool, method, patches, False)
             records.append({"tool": tool, "case": case, "seconds": seconds,
-                            "entry error": abs(F[0, 1] - exact)})
+                            "entry error": abs(F[0, 1] - exact),
+                            **({"compile seconds": compile_seconds} if method is None else {})})
             print(f"{tool:40s} {'(' + case + ') a pair':22s} {seconds:8.3f} "
                   f"{records[-1]['entry error']:11.1e}", flush=True)
         for n in sizes:
@@ -106,3 +108,36 @@ def bench_peers(quick=False) -> list[dict]:
                 print(f"{tool:40s} {f'({case}) n={n} ({patches.n} patches)':22s} {seconds:8.3f} "
                       f"{entry:11.1e} {rows:13.1e}", flush=True)
     return records
+
+
+LABELS = {"pyviewfactor": None, "prosim analytic": "`analytic`",
+          "prosim nishita order=2,side=row,tol=1e-07": '`nishita` order 2, `side="row"`',
+          "prosim hemicube resolution=64": "`hemicube` 64"}
+
+
+def readme_table(records: list[dict], seconds: float) -> str:
+    """The README's table of a full run (:mod:`prosim.bench.readme`): a row per tool, the
+    largest cube of cases (c) and (d): seconds, largest entry error, largest row-sum error."""
+    from .readme import caption, minutes, scientific
+
+    pvf = _pyviewfactor()
+    n = max(r["n"] for r in records if "n" in r)
+    patches = {case: next(r["patches"] for r in records if r.get("n") == n and r["case"] == case)
+               for case in "cd"}
+    lines = [f"| tool | (c) cube, n = {n}: s | entry error | row sums | (d) cube around a cube, "
+             f"n = {n}: s | entry error | row sums |", "|---|---|---|---|---|---|---|"]
+    for tool in dict.fromkeys(r["tool"] for r in records):
+        label = LABELS.get(tool, tool) or f"pyviewfactor {pvf.__version__}"
+        cells = []
+        for case in "cd":
+            r = next((r for r in records if r["tool"] == tool and r["case"] == case
+                      and r["n"] == n), None)
+            cells += (["(ignores occlusion)", "", ""] if r is None and case == "d" else
+                      [f"{r['seconds']:.3g}", scientific(r["entry error"]),
+                       scientific(r["row-sum error"])])
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    compile_seconds = next(r["compile seconds"] for r in records if "compile seconds" in r)
+    return (caption(f"`prosim bench peers`: {minutes(seconds)} here, {os.cpu_count()} cores, "
+                    f"one run; {patches['c']} and {patches['d']} patches; pyviewfactor's "
+                    f"numba kernels compiled first ({compile_seconds:.1f} s, not counted):")
+            + "\n\n" + "\n".join(lines) + "\n")

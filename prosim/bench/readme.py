@@ -9,7 +9,9 @@ A table the README quotes from a bench sits between two markers that name the be
 
 and ``prosim bench NAME --readme`` runs the bench (at full size: quick figures never go
 there) and replaces what is between the markers with the table the bench's own
-``readme_table(records, seconds)`` makes of what it just measured.
+``readme_table(records, seconds)`` makes of what it just measured. Where the README quotes
+a section of a bench run at settings of its own (``hierarchical``'s shadows, marked
+``hierarchical_shadows``), :data:`prosim.bench.README_TABLES` names that run.
 """
 from __future__ import annotations
 
