@@ -122,6 +122,9 @@ def cmd_run(args):
 
 
 def cmd_compare(args):
+    if args.readme:
+        bench.run("compare", quick=args.quick, readme=True)
+        return
     compare(args.scene, args.out, patch_size=args.patch_size, params=_params(args.param),
             quick=args.quick or None, force=args.force)
 
@@ -239,6 +242,8 @@ def main(argv=None):
     c.add_argument("--out", default=None, help="output folder (default prosim-out/compare-SCENE)")
     c.add_argument("--quick", action="store_true", help="fewer, cheaper settings")
     c.add_argument("--force", action="store_true", help="overwrite an earlier comparison")
+    c.add_argument("--readme", action="store_true", help="compare room and cube_in_cube at "
+                   "full settings and write their fronts' table into README.md")
     c.set_defaults(func=cmd_compare)
     d = sub.add_parser("design", help="luminaire brightness (and wall lightness) for a target "
                        "illuminance and uniformity with the least light (jax + nlopt)")

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from typing import Callable
 
+from .errors import ProsimError
+
 
 class Text(str):
     """Text shown as it is (a plain ``str`` would show with its quotes)."""
@@ -37,8 +39,6 @@ def play(draw: Callable, **sliders):
     """
     import ipywidgets
     from IPython.display import display
-
-    from .errors import ProsimError
 
     for name, slider in sliders.items():
         if not isinstance(slider, ipywidgets.ValueWidget):

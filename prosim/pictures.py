@@ -106,17 +106,17 @@ RECIPES = (
     Recipe("cornell_box_comparison", ("cornell_box_comparison.png",),
            "hemicube 8, 64 and raycast against nishita on cornell_box, max_edge 0.04 "
            "(prosim.render.comparison)", 2.0, _comparison),
-    Recipe("room_pareto", ("room_pareto.png",), "prosim compare room", 20.0, _compare),
+    Recipe("room_pareto", ("room_pareto.png",), "prosim compare room", 12.0, _compare),
     Recipe("adaptive_meshes", tuple(ADAPTIVE.values()),
            "bench_adaptive(cases={'angled_boxes': (1.0, 0.0625)}, "
-           "thresholds={'max': (0.1,), 'rms': (1.4e-3,)})", 30.0,
+           "thresholds={'max': (0.1,), 'rms': (1.4e-3,)})", 4.0,
            _bench(bench_adaptive, ADAPTIVE,
                   cases={"angled_boxes": (1.0, 0.0625)},
                   thresholds={"max": (0.1,), "rms": (1.4e-3,)})),
     Recipe("hierarchical_shadows", ("room_hierarchical_shadows.png",
                                     "angled_boxes_hierarchical_shadows.png"),
            "bench_hierarchical(cases={}, eps_values=(), thresholds=(), leaves_eps=(), "
-           "scaling_eps=())", 5.0,
+           "scaling_eps=())", 1.5,
            _bench(bench_hierarchical,
                   {f"{s}_hierarchical_shadows.png": f"{s}_hierarchical_shadows.png"
                    for s in ("room", "angled_boxes")},

@@ -54,14 +54,23 @@ def test_the_adaptive_bench_runs_a_small_case_and_its_errors_fall(tmp_path, caps
     records = bench_adaptive(out=tmp_path, cases={"cube_in_cube": (0.7, 0.175)},
                              thresholds={"max": (0.2,), "rms": (3e-3,),
                                          "rms four-way": (3e-3,)})
-    by_mesh = {r["mesh"]: r for r in records}
+    by_mesh = {r["mesh"]: r for r in records if r["mesh"] not in ("equal error", "reference")}
     assert set(by_mesh) == {"uniform h=0.35", "uniform h=0.7", "patches", "max t=0.2",
                             "rms t=0.003", "rms four-way t=0.003"}
+    # the README's table of them (prosim bench adaptive --readme): read at h = 4 x 0.175
+    from prosim.bench.adaptive import readme_table
+    table = readme_table(records, 30.0)
+    rows = [line for line in table.splitlines() if line.startswith("| `cube_in_cube`, 0.7 |")]
+    assert len(rows) == 3 and all(line.count("|") == 7 for line in rows)
+    reference = next(r for r in records if r["mesh"] == "reference")
+    assert (f"a reference of {reference['elements']:,} elements of edge 0.175".replace(",", " ")
+            in " ".join(table.split()))
     for mesh in ("uniform h=0.35", "max t=0.2", "rms t=0.003", "rms four-way t=0.003"):
         assert by_mesh[mesh]["elements"] > by_mesh["patches"]["elements"]
         assert by_mesh[mesh]["flat rms"] < by_mesh["patches"]["flat rms"]
     printed = capsys.readouterr().out
     assert "equal error" in printed and "observed order" in printed
+    assert f"edge <= 0.175, {reference['elements']} elements" in printed
     assert len(list(tmp_path.glob("cube_in_cube_*_mesh.png"))) == 4
     with pytest.raises(ProsimError, match="no series.*'rms four-way'"):
         bench_adaptive(out=tmp_path, thresholds={"rms 4": (3e-3,)})

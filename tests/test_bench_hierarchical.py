@@ -46,6 +46,11 @@ def test_the_hierarchical_bench_measures_every_run_and_keeps_its_picture(tmp_pat
     assert (tmp_path / "cube_in_cube_hierarchical_shadows.png").stat().st_size > 0
     printed = capsys.readouterr().out
     assert "reference" in printed and "cost against size" in printed
+    # the README's tables of them (prosim bench hierarchical --readme)
+    from prosim.bench.hierarchical import accuracy_table, scaling_table, shadows_table
+    assert accuracy_table(records, 9.0).count("| hierarchical eps=") == 2
+    assert scaling_table(records, 9.0).count("\n| 1e-") == 2
+    assert "| `cube_in_cube` (h=0.7) | 1e-3 |" in shadows_table(records, 9.0)
     picture = tmp_path / "cube_in_cube_hierarchical_mesh.png"
     assert picture.stat().st_size > 0
     # without force the picture is not overwritten, and that is found before any work

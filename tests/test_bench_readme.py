@@ -152,3 +152,127 @@ def test_the_shadows_table_is_the_one_its_function_makes():
                 "0.00399 | 0.00628 | 0.00863 |"):
         assert row in made and row in tables()["hierarchical_shadows"]
     assert "a penumbra is 1.5 to 1.6 times the median lit leaf's" in " ".join(made.split())
+
+
+def test_the_hierarchical_scaling_and_accuracy_tables_are_the_ones_their_functions_make():
+    from prosim.bench.hierarchical import accuracy_table, scaling_table
+
+    def size(eps, leaves, links, clusters, seconds, mib):
+        return {"section": "scaling", "scene": "room", "mesh": f"eps={eps:g}",
+                "parameter": eps, "leaves": leaves, "links": links, "cluster links": clusters,
+                "seconds": seconds, "memory peak MiB": mib,
+                "dense matrix GiB": 8 * leaves ** 2 / 2 ** 30}
+
+    runs = [size(1e-2, 2255, 138243, 56250, 9.9, 632.2), size(1e-5, 31727, 597739, 100, 75.4,
+                                                              2779),
+            size(3e-6, 58282, 1468306, 200, 166.2, 5122),
+            size(1e-6, 101558, 3527184, 259235, 265.2, 6510)]
+    made = scaling_table(runs + [{"section": "scaling", "scene": "room", "mesh": "fit",
+                                  "runs": 4, "links exponent": 0.83,
+                                  "seconds exponent": 0.87}], 600)
+    assert "| 1e-2 | 2 255 | 138 243 | 56 250 | 9.9 | 632 | 0.0379 |" in made
+    assert "| 1e-6 | 101 558 | 3 527 184 | 259 235 | 265.2 | 6 510 | 76.8 |" in made
+    said = " ".join(made.split())
+    assert "links grow as leaves^0.83 and seconds as leaves^0.87" in said
+    assert "Between the last 3 runs links grow as leaves^1.5 to 1.6" in said
+    assert "The largest run, 101 558 leaves, took 4 min 25 s and 6.4 GiB" in said
+
+    def run(mesh, parameter, leaves, links, seconds, flat, gouraud):
+        return {"section": "accuracy", "scene": "two_boxes", "mesh": mesh,
+                "parameter": parameter, "leaves": leaves, "links": links, "seconds": seconds,
+                "flat rms": flat, "gouraud rms": gouraud}
+
+    records = [{"section": "accuracy", "scene": "two_boxes", "mesh": "reference",
+                "leaves": 2872, "seconds": 13.6, "memory peak MiB": 549.0, "full": True},
+               run("uniform h=0.5", 0.5, 189, None, 0.08, 0.187, 0.216),
+               run("full h=0.5", 0.5, 189, None, 0.31, 0.101, 0.127),
+               run("full h=0.25", 0.25, 720, None, 1.79, 0.045, 0.051),
+               run("adaptive rms t=0.0014", 1.4e-3, 397, None, 0.27, 0.080, 0.083),
+               run("hierarchical eps=0.0001", 1e-4, 525, 43398, 1.74, 0.054, 0.057),
+               run("hier. leaves eps=0.0001", 1e-4, 525, 49461, 1.38, None, None),
+               {"section": "summary", "scene": "two_boxes", "mesh": None}]
+    made = accuracy_table(records, 60)
+    for row in ("| uniform h=0.5, substructured | 189 | - | 0.08 | 0.187 | 0.216 |",
+                "| full h=0.25 | 720 | - | 1.79 | 0.045 | 0.051 |",
+                "| adaptive `rms` t=1.4e-3 | 397 | - | 0.27 | 0.080 | 0.083 |",
+                "| hierarchical eps=1e-4 | 525 | 43 398 | 1.74 | 0.054 | 0.057 |",
+                '| hierarchical `receive="leaves"` eps=1e-4 | 525 | 49 461 | 1.38 | n/a | n/a |'):
+        assert row in made
+    said = " ".join(made.split())
+    assert "the full solve (`direct` on `nishita`) on 2 872 elements, 13.6 s, 549 MiB" in said
+    assert "from the full meshes' observed order (1.17), is about 0.036" in said
+    for marker in ("hierarchical_scaling", "hierarchical_accuracy",
+                   "hierarchical_accuracy_fine"):
+        assert "| mesh |" in tables()[marker] or "| eps |" in tables()[marker]
+
+
+def test_the_fronts_table_is_the_one_its_function_makes():
+    from prosim.bench.fronts import fronts_table
+    from prosim.compare import Trial
+
+    def trial(name, knobs, seconds, rms, pictured, default=False, front=True):
+        return Trial("form factors", name, knobs, seconds, rms, rms, pictured, default,
+                     front=front)
+
+    room = [trial("hemicube", {"resolution": 16}, 0.77, 0.17, 0.071),
+            trial("hemicube", {"resolution": 64}, 18.1, 0.163, 0.025, default=True,
+                  front=False),
+            trial("hemicube", {"resolution": 64, "sample_order": 2}, 20.0, 0.04, 0.02,
+                  front=False),
+            trial("nishita", {"order": 3}, 29.56, 1.2e-3, 5.0e-4, default=True)]
+    cube = [trial("nishita", {"order": 2}, 2.25, 2.6e-4, 2.6e-4),
+            trial("hemicube", {"resolution": 16}, 0.29, 0.11, 0.073, front=False),
+            trial("hierarchical", {"eps": 0.01}, 2.8, 4.1e-2, 4e-2, front=False)]
+    results = {"room": {"trials": room, "patches": 2725, "reference": {"own_rms_error": 4e-4}},
+               "cube_in_cube": {"trials": cube, "patches": 1232,
+                                "reference": {"own_rms_error": 2e-4}}}
+    made = fronts_table(results, 900)
+    assert ("| hemicube resolution=16 | 0.77 | 1.7e-01 | 7.1e-02 | nishita order=2 | 2.25 | "
+            "2.6e-04 | 2.6e-04 |") in made
+    assert "| ★ nishita order=3 | 29.56 | 1.2e-03 | 5.0e-04 |  |  |  |  |" in made
+    said = " ".join(made.split())
+    assert ("`room`: the hemicube's RMS error 16.3 to 17.0 % over its resolutions, 4.0 % with "
+            "sample_order=2; the reference's own 4e-4") in said
+    assert ("`cube_in_cube`, hierarchical (patches not split) at eps 0.01: RMS 4.1e-2 in "
+            "2.8 s, none on the front") in said
+    header = [line for line in made.splitlines() if line.startswith("| `room`")]
+    assert header and header[0] in tables()["compare"]
+
+
+def test_the_scaling_table_is_the_one_its_function_makes():
+    from prosim.bench.scaling import readme_table
+
+    mib = 2 ** 20
+    stored = [{"patches": 750, "hemicube s": 1.49, "hemicube bytes": 76 * mib,
+               "analytic s": 0.86, "analytic bytes": 111 * mib, "jacobi s": 0.03,
+               "jacobi bytes": 5 * mib, "jacobi steps": 39, "direct s": 0.02,
+               "direct bytes": 4 * mib},
+              {"patches": 20280, "hemicube s": 37.8, "hemicube bytes": 3194 * mib,
+               "jacobi s": 10.3, "jacobi bytes": 3142 * mib, "jacobi steps": 39}]
+    exponents = {"hemicube time": 0.96, "hemicube memory": 1.15, "analytic time": 1.66,
+                 "analytic memory": 0.69, "jacobi time": 1.72, "jacobi memory": 1.99,
+                 "direct time": 2.15, "direct memory": 2.12}
+    free = [{"patches": 20280, "progressive s": 9.2, "progressive bytes": 70 * mib,
+             "shots": 4000, "matrix would take": 8 * 20280 ** 2}]
+    made = readme_table({"stored": stored, "matrix free": free, "exponents": exponents,
+                         "stored matrix fits up to": 34_870}, 400)
+    assert "| 750 | 1.49 | 76 | 0.86 | 111 | 0.03 | 5 | 0.02 | 4 |" in made
+    assert "| 20 280 | 37.8 | 3 194 |  |  | 10.3 | 3 142 |  |  |" in made
+    assert ("| **fitted exponent** (time, memory) | **0.96**, 1.15 | | **1.66**, 0.69 | | "
+            "**1.72**, 1.99 | | **2.15**, 2.12 | |") in made
+    said = " ".join(made.split())
+    assert "Jacobi takes 39 steps at every size" in said and "fit up to about 35 000" in said
+    assert ("shoots 4 000 hemicube rows in 9.2 s at 20 280 patches (2.3 ms a shot, 70 MiB; "
+            "the matrix would take 3.1 GiB).") in said
+    header = [line for line in made.splitlines() if line.startswith("| patches")]
+    assert header and header[0] in tables()["scaling"]
+
+
+def test_a_caption_is_wrapped_but_never_inside_a_number():
+    from prosim.bench.readme import caption
+
+    text = "word " * 17 + "at 41 070 patches and 1 000 000 leaves, " + "more " * 20
+    wrapped = caption(text)
+    assert all(len(line) <= 92 for line in wrapped.splitlines())
+    assert "41 070" in wrapped and "1 000 000" in wrapped
+    assert " ".join(wrapped.split()) == " ".join(text.split())

@@ -13,9 +13,11 @@ from ..quick import quick as quick_mode
 from ..report import to_json
 from ..scene.loader import available_scenes, load_scene
 from .adaptive import bench_adaptive, refuse_earlier_pictures
+from .adaptive import readme_table as adaptive_table
 from .formfactors import bench_formfactors
+from .fronts import fronts_table, readme_fronts
+from . import hierarchical
 from .hierarchical import bench_hierarchical
-from .hierarchical import shadows_table as hierarchical_shadows_table
 from .readme import marked_block, replace_table
 from .viewfactors import bench_viewfactors
 from .viewfactors import readme_table as viewfactors_table
@@ -24,6 +26,7 @@ from .peers import bench_peers
 from .peers import readme_table as peers_table
 from .plots import plot_all
 from .scaling import bench_scaling
+from .scaling import readme_table as scaling_table
 from .solvers import bench_solvers
 from .solvers import readme_table as solvers_table
 
@@ -166,21 +169,51 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     return record
 
 
-def _hierarchical_shadows():
+def _in_scratch(bench, **settings):
+    """A full-size run of a bench that draws pictures, drawing them into a scratch folder
+    (``prosim pictures`` makes docs/'s)."""
     import tempfile
 
-    with tempfile.TemporaryDirectory() as pictures:       # prosim pictures makes docs/'s
-        return bench_hierarchical(out=pictures, cases={}, eps_values=(), thresholds=(),
-                                  leaves_eps=(), scaling_eps=())
+    with tempfile.TemporaryDirectory() as pictures:
+        return bench(out=pictures, **settings)
+
+
+def _hierarchical(**sections):
+    """A run of some sections of ``prosim bench hierarchical`` (the others left out)."""
+    return _in_scratch(bench_hierarchical, **{
+        "cases": {}, "eps_values": (), "thresholds": (), "leaves_eps": (), "scaling_eps": (),
+        "shadow_cases": {}, **sections})
+
+
+def _hierarchical_fine():
+    """two_boxes against a full reference of edge 0.0625 (11 488 elements: FULL_LIMIT
+    raised for it, a 1 GB matrix)."""
+    limit, hierarchical.FULL_LIMIT = hierarchical.FULL_LIMIT, 12_000
+    try:
+        return _hierarchical(cases={"two_boxes": (1.0, 0.0625)}, eps_values=(1e-4, 1e-5, 3e-6),
+                             leaves_eps=(1e-5,), thresholds=(7e-4,))
+    finally:
+        hierarchical.FULL_LIMIT = limit
 
 
 # the tables the README quotes, by bench: (marker, what runs, its table of what that printed)
 # (what runs: None, the bench at full size; else the run of the settings the README names)
-README_TABLES = {"viewfactors": [("viewfactors", None, viewfactors_table)],
-                 "solvers": [("solvers", None, solvers_table)],
-                 "peers": [("peers", None, peers_table)],
-                 "hierarchical": [("hierarchical_shadows", _hierarchical_shadows,
-                                   hierarchical_shadows_table)]}
+README_TABLES = {
+    "viewfactors": [("viewfactors", None, viewfactors_table)],
+    "solvers": [("solvers", None, solvers_table)],
+    "peers": [("peers", None, peers_table)],
+    "scaling": [("scaling", None, scaling_table)],
+    "adaptive": [("adaptive", lambda: _in_scratch(bench_adaptive), adaptive_table)],
+    "hierarchical": [
+        ("hierarchical_scaling", lambda: _hierarchical(
+            scaling_eps=(1e-2, 1e-3, 1e-4, 1e-5, 3e-6, 1e-6)), hierarchical.scaling_table),
+        ("hierarchical_accuracy", lambda: _hierarchical(
+            cases={"two_boxes": (1.0, 0.125)}, eps_values=(1e-3, 1e-4, 1e-5),
+            leaves_eps=(1e-4,), thresholds=(1.4e-3,)), hierarchical.accuracy_table),
+        ("hierarchical_accuracy_fine", _hierarchical_fine, hierarchical.accuracy_table),
+        ("hierarchical_shadows", lambda: _hierarchical(shadow_cases=None),
+         hierarchical.shadows_table)],
+    "compare": [("compare", readme_fronts, fronts_table)]}       # prosim compare --readme
 
 
 def _into_readme(what: str, quick: bool):

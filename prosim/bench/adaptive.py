@@ -58,6 +58,7 @@ from ..photometry import KEY, auto_exposure
 from ..quick import quick as quick_mode
 from ..render import render
 from ..scene.loader import load_scene
+from .readme import caption, minutes, thousands
 
 # scene: (patch size of the coarse mesh, reference element size); quick: a coarser reference
 CASES = {"angled_boxes": (1.0, 0.0625), "room": (1.25, 0.03125)}
@@ -168,10 +169,15 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
         for h, tree, _, seconds, *errors in uniform:
             for name, runs in series.items():
                 cells = []
-                for _, column in columns:
+                ratios = {"scene": scene_name, "mesh": "equal error", "uniform h": h,
+                          "series": name}
+                for key, column in columns:
                     at = _at_equal_error(runs, column, errors[column - 4])
                     cells.append("-" if at is None else
                                  f"{len(tree.leaves) / at[0]:.1f}x ({seconds / at[1]:.1f}x)")
+                    ratios[key] = None if at is None else \
+                        (len(tree.leaves) / at[0], seconds / at[1])
+                records.append(ratios)
                 print(f"{'h=' + f'{h:g}':10s} {name:13s}" +
                       "".join(f" {c:>16s}" for c in cells))
             if len(tree.leaves) < 3 * patches.n:
@@ -182,6 +188,10 @@ def bench_adaptive(quick=False, out="prosim-bench/adaptive", cases=None,
             print(f"reference: observed order p = {order:.2f} (flat RMS, the two finest uniform "
                   f"meshes); its own flat RMS error is about "
                   f"{uniform[0][4] / (2 ** order - 1):.4f}")
+            records.append({"scene": scene_name, "mesh": "reference", "edge": fine,
+                            "elements": len(reference_tree.leaves), "order": order,
+                            "own flat rms": uniform[0][4] / (2 ** order - 1),
+                            "patches": patches.n, "read at": 4 * fine})
         print(f"read it at h={4 * fine:g}: the finest uniform mesh coarser than the adaptive "
               f"meshes' smallest elements (min_edge {2 * fine:g})")
         for name, runs in series.items():
@@ -235,3 +245,35 @@ def _pictures(out, scene_name, criterion, uniform, adaptive):
         path = _picture(out, scene_name, criterion, label)
         render(run[2], filename=path, wireframe=True, size=(1024, 768))
         print(f"  {path}: {len(run[1].leaves)} elements")
+
+
+SERIES_LABELS = {"max": '`"max"`', "rms": '`"rms"`', "rms four-way": '`"rms"`, four-way'}
+
+
+def readme_table(records: list[dict], seconds: float) -> str:
+    """The README's equal-error table (:mod:`prosim.bench.readme`): per scene, at uniform
+    h = 4 x the reference's edge (every series) and 8 x (``rms``), uniform's elements and
+    seconds over adaptive's at the same flat and Gouraud RMS and max; then each reference,
+    its observed order and its own error."""
+    references = {r["scene"]: r for r in records if r["mesh"] == "reference"}
+    lines = [caption(f"`prosim bench adaptive`: {minutes(seconds)} here, {os.cpu_count()} "
+                     "cores, one run; elements, and in brackets seconds, of uniform over "
+                     "adaptive at equal error ('-': no adaptive run is as accurate):"), "",
+             "| scene, uniform h | series | flat RMS | flat max | Gouraud RMS | Gouraud max |",
+             "|---|---|---|---|---|---|"]
+    for r in records:
+        if r["mesh"] != "equal error" or r["scene"] not in references:
+            continue
+        read_at = references[r["scene"]]["read at"]
+        if not (math.isclose(r["uniform h"], read_at) or
+                (math.isclose(r["uniform h"], 2 * read_at) and r["series"] == "rms")):
+            continue
+        cells = ["-" if r[key] is None else f"{r[key][0]:.1f}× ({r[key][1]:.1f}×)"
+                 for key in ("flat rms", "flat max", "gouraud rms", "gouraud max")]
+        lines.append(f"| `{r['scene']}`, {r['uniform h']:g} | "
+                     f"{SERIES_LABELS.get(r['series'], r['series'])} | " + " | ".join(cells)
+                     + " |")
+    said = [f"`{name}`: {thousands(r['patches'])} patches, a reference of {thousands(r['elements'])} "
+            f"elements of edge {r['edge']:g}, observed order {r['order']:.2f}, its own flat "
+            f"RMS error about {r['own flat rms']:.3f}" for name, r in references.items()]
+    return "\n".join(lines) + "\n\n" + caption("; ".join(said) + ".") + "\n"

@@ -92,6 +92,7 @@ from ..quick import quick as quick_mode
 from ..render import render
 from ..scene.loader import load_scene
 from ..solvers import solve
+from .readme import caption, minutes, thousands
 
 # scene: (patch size of the coarse mesh, reference element size); quick: a coarser reference
 CASES = {"room": (1.25, 0.0625), "angled_boxes": (1.0, 0.0625), "cornell_box": (0.15, 0.01),
@@ -238,7 +239,6 @@ def _shadows(scene_name, patches, eps, out) -> dict:
 def shadows_table(records: list[dict], seconds: float) -> str:
     """The README's shadows table (:mod:`prosim.bench.readme`) of a run's "shadows" records:
     a row per scene, its leaves classed lit, penumbra and umbra, and their median areas."""
-    from .readme import caption, minutes, thousands
 
     rows = [r for r in records if r["section"] == "shadows"]
     lines = [caption(f"`prosim bench hierarchical`, its shadows section: {minutes(seconds)} "
@@ -257,6 +257,97 @@ def shadows_table(records: list[dict], seconds: float) -> str:
     if ratios:
         lines += ["", caption(f"The median leaf in a penumbra is {min(ratios):.2g} to "
                               f"{max(ratios):.2g} times the median lit leaf's area.")]
+    return "\n".join(lines) + "\n"
+
+
+def _eps(value: float) -> str:
+    """1e-4, 3e-6, 1.4e-3: an eps or a threshold as the README writes it."""
+    mantissa, exponent = f"{value:e}".split("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
+
+
+def scaling_table(records: list[dict], seconds: float) -> str:
+    """The README's cost-against-size table (:mod:`prosim.bench.readme`) of a run's
+    "scaling" records, and what it says: the fitted exponents, the local ones between the
+    last runs, the largest run."""
+
+    runs = [r for r in records if r["section"] == "scaling" and r["mesh"] != "fit"]
+    fit = next((r for r in records if r["section"] == "scaling" and r["mesh"] == "fit"), None)
+    lines = [caption(f"`prosim bench hierarchical`, its cost-against-size section: "
+                     f"{minutes(seconds)} here, {os.cpu_count()} cores, one run, each size in "
+                     f"a process of its own; `{runs[0]['scene']}`, leaves down to "
+                     f"{_eps(SCALING_MIN_AREA)} of the total area:"), "",
+             "| eps | leaves | links | links with a cluster | s | memory peak, MiB | "
+             "dense matrix, GiB |", "|---|---|---|---|---|---|---|"]
+    for r in runs:
+        lines.append(f"| {_eps(r['parameter'])} | {thousands(r['leaves'])} | "
+                     f"{thousands(r['links'])} | {thousands(r['cluster links'])} | "
+                     f"{r['seconds']:.1f} | {thousands(round(r['memory peak MiB']))} | "
+                     f"{r['dense matrix GiB']:.3g} |")
+    said = []
+    if fit is not None:
+        said.append(f"Over the {fit['runs']} runs of {thousands(FIT_FROM)} leaves or more, "
+                    f"links grow as leaves^{fit['links exponent']:.2f} and seconds as "
+                    f"leaves^{fit['seconds exponent']:.2f}; the dense matrix as leaves^2.")
+    last = runs[-3:]
+    if len(last) >= 2:
+        def local(key):
+            slopes = [math.log(b[key] / a[key]) / math.log(b["leaves"] / a["leaves"])
+                      for a, b in zip(last, last[1:]) if b["leaves"] > a["leaves"]]
+            return f"{min(slopes):.1f} to {max(slopes):.1f}" if slopes else "n/a"
+        said.append(f"Between the last {len(last)} runs links grow as leaves^{local('links')} "
+                    f"and seconds as leaves^{local('seconds')}.")
+    big = runs[-1]
+    said.append(f"The largest run, {thousands(big['leaves'])} leaves, took "
+                f"{minutes(big['seconds'])} and {big['memory peak MiB'] / 1024:.1f} GiB at "
+                "its peak.")
+    return "\n".join(lines) + "\n\n" + caption(" ".join(said)) + "\n"
+
+
+def _accuracy_label(record: dict) -> str:
+    """A run's name as the README's accuracy tables write it."""
+    mesh, value = record["mesh"], record["parameter"]
+    if mesh.startswith("uniform"):
+        return f"{mesh}, substructured"
+    if mesh.startswith("adaptive rms"):
+        return f"adaptive `rms` t={_eps(value)}"
+    if mesh.startswith("hier. leaves"):
+        return f"hierarchical `receive=\"leaves\"` eps={_eps(value)}"
+    if mesh.startswith("hierarchical"):
+        return f"hierarchical eps={_eps(value)}"
+    return mesh
+
+
+def accuracy_table(records: list[dict], seconds: float) -> str:
+    """The README's accuracy table of one scene (:mod:`prosim.bench.readme`): its reference,
+    then a row per run (leaves, links, seconds, flat and Gouraud RMS), and the reference's
+    own error from the full (else uniform) meshes' observed order."""
+
+    reference = next(r for r in records if r["section"] == "accuracy" and r["mesh"] ==
+                     "reference")
+    runs = [r for r in records if r["section"] == "accuracy" and r["mesh"] != "reference"]
+    how = "the full solve (`direct` on `nishita`)" if reference["full"] else \
+        "substructuring (hemicube 32)"
+    lines = [caption(f"`prosim bench hierarchical`, its accuracy section on "
+                     f"`{reference['scene']}`: {minutes(seconds)} here, {os.cpu_count()} cores, "
+                     f"one run; the reference: {how} on {thousands(reference['leaves'])} "
+                     f"elements, {reference['seconds']:.1f} s, "
+                     f"{thousands(round(reference['memory peak MiB']))} MiB at its peak:"), "",
+             "| mesh | leaves | links | s | flat RMS | Gouraud RMS |", "|---|---|---|---|---|---|"]
+    for r in runs:
+        errors = " | ".join("n/a" if r[k] is None else f"{r[k]:.3f}"
+                            for k in ("flat rms", "gouraud rms"))
+        links = "-" if r["links"] is None else thousands(r["links"])
+        lines.append(f"| {_accuracy_label(r)} | {thousands(r['leaves'])} | {links} | "
+                     f"{r['seconds']:.2f} | {errors} |")
+    meshes = [r for r in runs if r["mesh"].startswith("full")] or \
+        [r for r in runs if r["mesh"].startswith("uniform")]
+    flat = [r["flat rms"] for r in meshes[:2]]
+    if len(flat) == 2 and None not in flat and flat[0] > flat[1] > 0:
+        order = math.log2(flat[0] / flat[1])
+        lines += ["", caption(f"The reference's own flat RMS error, from the "
+                              f"{meshes[0]['mesh'].split()[0]} meshes' observed order "
+                              f"({order:.2f}), is about {flat[1] / (2 ** order - 1):.3f}.")]
     return "\n".join(lines) + "\n"
 
 

@@ -30,6 +30,7 @@ from ..quick import quick as quick_mode
 from ..records import Patches
 from ..testing import unit_cube
 from .formfactors import blocked_reference, closed_form_error
+from .readme import caption, minutes, scientific, thousands
 
 OURS = {"analytic": {}, "nishita": {"order": 2, "side": "row", "tol": 1e-7},
         "hemicube": {"resolution": 64}}
@@ -118,8 +119,6 @@ LABELS = {"pyviewfactor": None, "prosim analytic": "`analytic`",
 def readme_table(records: list[dict], seconds: float) -> str:
     """The README's table of a full run (:mod:`prosim.bench.readme`): a row per tool, the
     largest cube of cases (c) and (d): seconds, largest entry error, largest row-sum error."""
-    from .readme import caption, minutes, scientific
-
     pvf = _pyviewfactor()
     n = max(r["n"] for r in records if "n" in r)
     patches = {case: next(r["patches"] for r in records if r.get("n") == n and r["case"] == case)
@@ -138,6 +137,7 @@ def readme_table(records: list[dict], seconds: float) -> str:
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     compile_seconds = next(r["compile seconds"] for r in records if "compile seconds" in r)
     return (caption(f"`prosim bench peers`: {minutes(seconds)} here, {os.cpu_count()} cores, "
-                    f"one run; {patches['c']} and {patches['d']} patches; pyviewfactor's "
+                    f"one run; {thousands(patches['c'])} and {thousands(patches['d'])} patches; "
+                    "pyviewfactor's "
                     f"numba kernels compiled first ({compile_seconds:.1f} s, not counted):")
             + "\n\n" + "\n".join(lines) + "\n")

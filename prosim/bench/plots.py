@@ -57,8 +57,9 @@ def _solvers(axes, figures):
 def _adaptive(axes, records):
     for scene in dict.fromkeys(r["scene"] for r in records):
         for kind, marker in (("uniform", "s-"), ("adaptive", "o-")):
-            mine = [r for r in records if r["scene"] == scene and r["mesh"].startswith(kind)
-                    and "h0=" not in r["mesh"]]
+            # an adaptive run is named by its series and threshold: "rms t=0.0014"
+            mine = [r for r in records if r["scene"] == scene and (
+                r["mesh"].startswith("uniform") if kind == "uniform" else " t=" in r["mesh"])]
             axes.loglog([r["elements"] for r in mine], [r["flat rms"] for r in mine], marker,
                         label=f"{scene} {kind}")
     axes.set(xlabel="elements", ylabel="flat RMS error (of the mean)",

@@ -24,7 +24,7 @@ from ..files import write_text
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 # a block ends at the first end marker, and never holds another table's start marker
-BLOCK = re.compile(r"(<!-- table: prosim bench (\w+) -->\n)((?:(?!<!-- table:).)*?)"
+BLOCK = re.compile(r"(<!-- table: prosim (?:bench )?(\w+) -->\n)((?:(?!<!-- table:).)*?)"
                    r"(<!-- end table -->)", re.S)
 
 
@@ -59,8 +59,9 @@ def replace_table(name: str, table: str, readme: Path = README) -> Path:
 
 
 def caption(text: str) -> str:
-    """A table's caption, wrapped at the README's width."""
-    return textwrap.fill(text, width=92)
+    """A table's caption, wrapped at the README's width, never inside a number ("41 070")."""
+    glued = re.sub(r"(?<=\d) (?=\d{3}\b)", "\0", text)
+    return textwrap.fill(glued, width=92).replace("\0", " ")
 
 
 def thousands(n: int) -> str:

@@ -25,6 +25,7 @@ from ..records import Patches
 from ..solvers import get_solver, solve
 from ..solvers.base import make_problem
 from ..testing import unit_cube
+from .readme import caption, minutes, thousands
 
 SIDES = (4, 6, 10, 16, 24, 36, 52)          # 120 .. 20 280 patches
 QUICK_SIDES = (4, 6, 10, 16)                # 120 .. 1 920
@@ -143,3 +144,39 @@ def bench_scaling(quick=False) -> dict:
         [r["patches"] for r in free_rows], [r["progressive s"] / r["shots"] for r in free_rows])
     return {"stored": rows, "matrix free": free_rows, "exponents": exponents,
             "stored matrix fits up to": fits}
+
+
+def readme_table(figures: dict, seconds: float) -> str:
+    """The README's table of a full run (:mod:`prosim.bench.readme`): a row per size (time
+    and memory of the hemicube, analytic, Jacobi and direct; blank where a size is past
+    their limit), the fitted exponents in bold where time, and what fits and what shoots
+    without a matrix."""
+    columns = ("hemicube", "analytic", "jacobi", "direct")
+    lines = [caption(f"`prosim bench scaling`: {minutes(seconds)} here, {os.cpu_count()} "
+                     "cores, one run, each size in a process of its own; MiB is the rise of "
+                     "the process's memory peak:"), "",
+             "| patches | hemicube 32: s | MiB | analytic: s | MiB | jacobi to 1e-6: s | MiB "
+             "| direct: s | MiB |", "|---|---|---|---|---|---|---|---|---|"]
+    for row in figures["stored"]:
+        cells = []
+        for c in columns:
+            s, b = row.get(f"{c} s"), row.get(f"{c} bytes")
+            cells += ["", ""] if s is None else [f"{s:.3g}", thousands(round(b / 2 ** 20))]
+        lines.append(f"| {thousands(row['patches'])} | " + " | ".join(cells) + " |")
+    e = figures["exponents"]
+    lines.append("| **fitted exponent** (time, memory) | " + " | ".join(
+        f"**{e[c + ' time']:.2f}**, {e[c + ' memory']:.2f} |" for c in columns) + " |")
+    steps = [r["jacobi steps"] for r in figures["stored"]]
+    said = [f"Jacobi takes {min(steps)} steps at every size." if min(steps) == max(steps)
+            else f"Jacobi takes {min(steps)} to {max(steps)} steps.",
+            f"A matrix and the solver's copy fit up to about "
+            f"{thousands(round(figures['stored matrix fits up to'], -3))} patches here."]
+    free = [f"{r['progressive s']:.1f} s at {thousands(r['patches'])} patches "
+            f"({r['progressive s'] / r['shots'] * 1e3:.1f} ms a shot, "
+            f"{r['progressive bytes'] / 2 ** 20:.0f} MiB; the matrix would take "
+            f"{r['matrix would take'] / 2 ** 30:.1f} GiB)" for r in figures["matrix free"]]
+    if free:
+        said.append(f"Without a matrix, progressive refinement shoots "
+                    f"{thousands(figures['matrix free'][0]['shots'])} hemicube rows in "
+                    + " and in ".join(free) + ".")
+    return "\n".join(lines) + "\n\n" + caption(" ".join(said)) + "\n"
