@@ -32,7 +32,7 @@ def test_the_viewfactors_table_is_the_one_its_function_makes(monkeypatch):
     assert "| parallel plates | 1 152 | 0.199890 | 7.0e-5 | 0.14 | 3.4e-11 | 11.40 |" in made
     assert "| plates shaded midway | 200 |" in made
     assert ("The largest error is 1.0e-4 (plates shaded midway, 200 triangles a surface); the "
-            "slowest mesh of 5 000 triangles a surface or more took 2.7 s (parallel plates)"
+            "slowest mesh of more than 5 000 triangles a surface took 2.7 s (parallel plates)"
             ) in " ".join(made.split())
     header = [line for line in made.splitlines() if line.startswith("| case")]
     assert header and header[0] in tables()["viewfactors"]

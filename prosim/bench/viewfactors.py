@@ -47,6 +47,7 @@ SIDES = 96                                             # of the prisms (cylinder
 SHADE = 0.2 ** 0.5                                     # side of the midway square
 PEER_LIMIT = 1_200             # triangles per surface pyviewfactor is run up to
 REPEATS = 3
+TIMED_ONCE_ABOVE = 5000                 # triangles a surface: larger cases are timed once
 GREY = Material("grey", reflectance=0.5)
 REFERENCES = {"parallel plates": "C-11", "perpendicular plates": "C-14",       # README's
               "coaxial discs": "96-gons", "coaxial cylinders": "96-sided prisms",
@@ -183,7 +184,7 @@ def bench_viewfactors(quick=False) -> list[dict]:
     records = []
     for case, size, emitter, receiver, obstacles, reference in cases(quick):
         times = []
-        for _ in range(1 if len(emitter) > 5000 else REPEATS):
+        for _ in range(1 if len(emitter) > TIMED_ONCE_ABOVE else REPEATS):
             start = time.perf_counter()
             factor = view_factor(emitter, receiver, obstacles=obstacles)
             times.append(time.perf_counter() - start)
@@ -214,7 +215,8 @@ def readme_table(records: list[dict], seconds: float) -> str:
             "triangles a surface, on its matrix over both meshes, without obstacles"
             if pvf is not None else "pyviewfactor not installed")
     lines = [caption(f"`prosim bench viewfactors`: {minutes(seconds)} here, "
-                     f"{os.cpu_count()} cores, one run; {peer}:"), "",
+                     f"{os.cpu_count()} cores, one run, seconds the median of {REPEATS} up to "
+                     f"{thousands(TIMED_ONCE_ABOVE)} triangles a surface; {peer}:"), "",
              "| case | triangles a surface | factor | error | s | pyviewfactor error | s |",
              "|---|---|---|---|---|---|---|"]
     named = set()
@@ -228,12 +230,12 @@ def readme_table(records: list[dict], seconds: float) -> str:
         lines.append(f"| {label} | {thousands(r['triangles'])} | {r['factor']:.6f} | "
                      f"{scientific(r['error'])} | {r['seconds']:.2f} | {theirs} |")
     worst = max(records, key=lambda r: abs(r["error"]))
-    large = [r for r in records if r["triangles"] >= 5000]
+    large = [r for r in records if r["triangles"] > TIMED_ONCE_ABOVE]
     summary = (f"The largest error is {scientific(abs(worst['error']))} ({worst['case']}, "
                f"{thousands(worst['triangles'])} triangles a surface)")
     if large:
         slowest = max(large, key=lambda r: r["seconds"])
-        summary += (f"; the slowest mesh of 5 000 triangles a surface or more took "
-                    f"{slowest['seconds']:.1f} s ({slowest['case']})")
+        summary += (f"; the slowest mesh of more than {thousands(TIMED_ONCE_ABOVE)} triangles "
+                    f"a surface took {slowest['seconds']:.1f} s ({slowest['case']})")
     lines += ["", caption(summary + ".")]
     return "\n".join(lines) + "\n"
