@@ -248,7 +248,7 @@ def shadows_table(records: list[dict], seconds: float) -> str:
              "| scene | eps | leaves | lit | penumbra | umbra | median area: lit | penumbra "
              "| umbra |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        eps = f"{r['parameter']:.0e}".replace("e-0", "e-")
+        eps = _eps(r["parameter"])
         counts = " | ".join(thousands(r[f"{name} leaves"]) for name in CLASSES)
         areas = " | ".join(f"{r[f'{name} median area']:.3g}" for name in CLASSES)
         lines.append(f"| `{r['scene']}` (h={float(r['patch size'])}) | {eps} | "
