@@ -15,7 +15,7 @@ from .files import npz_path, refuse_overwrite
 from .formfactors import form_factors, get_method
 from .helptext import main_epilog, run_epilog
 from .interrupts import EXIT_STATUS, Terminated, stopping_on_signals
-from .lessons import execute, lessons, write_student_copies
+from .lessons import execute, lessons, write_runtimes, write_student_copies
 from .patches import make_patches
 from .render.preview import preview
 from .render.views import check_picture
@@ -145,9 +145,15 @@ def cmd_lessons(args):
         pages = site.build(args.out or "lessons-site", args.names, force=args.force)
         print(f"wrote {len(pages)} pages; open {pages[0]}")
         return
+    if args.readme and args.names:
+        raise ProsimError("--readme writes every lesson's runtime: give no names")
+    seconds = {}
     for lesson in lessons():
         if not args.names or any(name in lesson.stem for name in args.names):
-            print(f"{lesson.name}: {execute(lesson):.1f} s", flush=True)
+            seconds[lesson.stem] = execute(lesson)
+            print(f"{lesson.name}: {seconds[lesson.stem]:.1f} s", flush=True)
+    if args.readme:
+        print(f"wrote the runtimes into {write_runtimes(seconds)}")
 
 
 def cmd_bench(args):
@@ -275,6 +281,8 @@ def main(argv=None):
     lesson.add_argument("--out", default=None, help="folder for student copies (default "
                         "lessons-student) or the site (default lessons-site)")
     lesson.add_argument("--force", action="store_true", help="overwrite earlier copies or site")
+    lesson.add_argument("--readme", action="store_true", help="run: write each lesson's "
+                        "runtime into lessons/README.md (with PROSIM_QUICK=1, every lesson)")
     lesson.set_defaults(func=cmd_lessons)
     b = sub.add_parser("bench", help="benchmarks that print figures (with no name: all of "
                        "them, into bench.json and plots)")
@@ -291,7 +299,7 @@ def main(argv=None):
                    "the README marks where)")
     b.set_defaults(func=cmd_bench)
     pic = sub.add_parser("pictures", help="make the README's pictures (docs/) again, each by "
-                         "its recipe")
+                         "its recipe, keeping what it printed (docs/pictures/NAME.txt)")
     pic.add_argument("names", nargs="*", help="only these recipes (or, for a name that is "
                      "no recipe's, those whose names hold it)")
     pic.add_argument("--out", default=str(pictures.DOCS), help="folder (default docs/)")

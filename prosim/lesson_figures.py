@@ -1,23 +1,31 @@
-"""Figures a lesson's prose quotes, held against what its run printed (issue 25: figures that
-cannot drift).
+"""Figures a lesson's or the README's prose quotes, held against what their runs printed
+(issue 25: figures that cannot drift).
 
 A *figure* is a number in the prose (markdown cells, outside inline code, math, links and
 HTML comments) that has a decimal point, a percent sign or at least two digits: "0.2395",
 "3.7 %", "16 steps". Section numbers, equation numbers "(4)", a point's coordinates
-"(0.5, 1, 2)", years and the like are not figures (:data:`NOT_FIGURES`, :data:`HIDDEN`). A figure is *backed* when a number the run printed, or a number in a
-code cell's source (a knob set there, or a value a check asserts), rounds to it at the
-figure's own precision: "3.7 %" is backed by 3.74, by 0.0368 (a fraction) and by 3.65, not by
-3.76 (only a percent is read as a fraction too). An integer is backed only by the same
-integer, or by a printed decimal that rounds to it.
+"(0.5, 1, 2)", years and the like are not figures (:data:`NOT_FIGURES`, :data:`HIDDEN`).
+A figure is *backed* when a number the run printed, or a number in a code cell's source
+(a knob set there, or a value a check asserts), rounds to it at the figure's own
+precision: "3.7 %" is backed by 3.74, by 0.0368 (a fraction) and by 3.65, not by 3.76
+(only a percent is read as a fraction too). An integer is backed only by the same integer,
+or by a printed decimal that rounds to it.
 
 A figure that is not from this run (a value from the literature, a figure of another
 machine) is named in the same cell by a comment that says where it comes from::
 
     <!-- not from this run: 0.5 %, 59 % (Hanrahan et al. 1991, table 1) -->
+
+The README has no run of its own: :func:`unbacked_readme_figures` holds each section's
+figures against the numbers of its code (blocks and inline), of its tables that benches
+write, and of the files its ``<!-- figures from: docs/bench/adaptive.txt,
+prosim/render/views.py -->`` comments name: what a bench's ``--readme`` run or ``prosim
+pictures`` printed, kept under docs/, or the source that sets a constant the prose quotes.
 """
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 NUMBER = re.compile(
     r"(?<![\w.^_{\-−/])"                         # not inside a word, an exponent or a name
@@ -29,7 +37,7 @@ NOT_FIGURES = re.compile(
     r"page|pages|pp\.|ch\.|table|figure|version|step|C-|lines?)\s*$", re.I)
 YEAR = re.compile(r"^(1[89]\d\d|20\d\d)$")
 HIDDEN = [re.compile(p, re.S) for p in (
-    r"<!--.*?-->", r"```.*?```", r"\$\$.*?\$\$", r"\$[^$\n]+\$", r"`[^`\n]+`",
+    r"<!--.*?-->", r"```.*?```", r"\$\$.*?\$\$", r"\$[^$\n]+\$", r"`[^`\n]+(?:\n[^`\n]+)?`",
     r"\]\([^)]*\)", r"https?://\S+", r"\{[a-z]+\}`[^`]*`",
     r"\(\d+[a-z]?\)",                                        # an equation's number: (4)
     r"\((?:\s*[-−]?\d+(?:\.\d+)?\s*,)+\s*[-−]?\d+(?:\.\d+)?\s*\)")]  # a point: (0.5, 1, 2)
@@ -48,6 +56,16 @@ def _value(text: str) -> tuple[float, float, bool]:
 
 def prose_figures(markdown: str) -> list[tuple[str, float, float, bool, bool]]:
     """The figures of one markdown cell: (text, value, half-width, integer, percent) each."""
+    return [figure for _, figure in _figures_at(markdown)]
+
+
+def _context(markdown: str, at: int, figure: str) -> str:
+    """The words around a figure at ``at``, for a report."""
+    return " ".join(markdown[max(0, at - 50):at + len(figure) + 30].split())
+
+
+def _figures_at(markdown: str) -> list[tuple[int, tuple[str, float, float, bool, bool]]]:
+    """The figures of one markdown cell, each with where it starts."""
     exempt = {m.strip() for e in EXEMPT.findall(markdown)
               for m in re.split(r"[,;]", e.split("(")[0])}
     text = markdown
@@ -64,7 +82,7 @@ def prose_figures(markdown: str) -> list[tuple[str, float, float, bool, bool]]:
         if match.group(0).strip() in exempt or number in exempt:
             continue
         value, half, integer = _value(number)
-        found.append((match.group(0).strip(), value, half, integer, percent))
+        found.append((match.start(), (match.group(0).strip(), value, half, integer, percent)))
     return found
 
 
@@ -108,9 +126,59 @@ def unbacked_figures(notebook) -> list[str]:
     for cell in notebook.cells:
         if cell.cell_type != "markdown":
             continue
-        for figure in prose_figures(cell.source):
+        for at, figure in _figures_at(cell.source):
             if not any(_backs(figure, n) for n in numbers):
-                at = cell.source.find(figure[0])
-                context = " ".join(cell.source[max(0, at - 50):at + 30].split())
-                out.append(f"{figure[0]} (in '...{context}...')")
+                out.append(f"{figure[0]} (in '...{_context(cell.source, at, figure[0])}...')")
+    return out
+
+
+FIGURES_FROM = re.compile(r"<!--\s*figures from:(.*?)-->", re.S)
+BENCH_TABLE = re.compile(r"<!-- table: prosim .*?-->.*?<!-- end table -->", re.S)
+CODE = re.compile(r"```.*?```|`[^`\n]+(?:\n[^`\n]+)?`", re.S)
+HEADING = re.compile(r"^#{1,4} .*$", re.M)
+# a number as the README writes it: 10 082 (a thin space or a space between thousands)
+GROUPED = re.compile(r"[-−]?\d{1,3}(?:[ \u00a0\u202f]\d{3})+(?!\d)(?:\.\d+)?")
+
+
+def _numbers(text: str) -> list[tuple[float, bool]]:
+    """Every number of ``text`` (value, integer): each as written, and "10 082" also whole."""
+    text = text.replace("_", "")
+    found = [(float(t.replace("−", "-")), not re.search(r"[.eE]", t))
+             for t in ANY_NUMBER.findall(text)]
+    return found + [(float(re.sub(r"\s", "", t).replace("−", "-")), "." not in t)
+                    for t in GROUPED.findall(text)]
+
+
+def _sections(markdown: str) -> list[tuple[str, str]]:
+    """(heading, text up to the next heading) for each section; headings inside code
+    blocks are not headings."""
+    masked = CODE.sub(lambda m: re.sub(r"#", " ", m.group(0)), markdown)
+    starts = [0] + [m.start() for m in HEADING.finditer(masked)] + [len(markdown)]
+    return [(markdown[a:b].partition("\n")[0], markdown[a:b])
+            for a, b in zip(starts, starts[1:]) if b > a]
+
+
+def unbacked_readme_figures(readme: Path) -> list[str]:
+    """The figures of the README's prose that nothing of their section backs: its code,
+    its bench tables, the files it names as ``<!-- figures from: a, b -->`` (paths from
+    the README's folder). As "figure (section: '...context...')" lines; a named file that
+    is not there is reported too."""
+    readme = Path(readme)
+    out = []
+    for heading, section in _sections(readme.read_text()):
+        backing = _numbers(" ".join(BENCH_TABLE.findall(section)))
+        prose = BENCH_TABLE.sub(" ", section)
+        backing += _numbers(" ".join(CODE.findall(prose)))
+        for names in FIGURES_FROM.findall(CODE.sub(" ", prose)):     # not one in code
+            for name in filter(None, (n.strip() for n in names.split(","))):
+                path = readme.parent / name
+                if not path.is_file():
+                    out.append(f"{name} (in {heading!r}: named as the figures' source, "
+                               "and not there)")
+                    continue
+                backing += _numbers(path.read_text())
+        for at, figure in _figures_at(prose):
+            if not any(_backs(figure, n) for n in backing):
+                out.append(f"{figure[0]} (in {heading!r}: "
+                           f"'...{_context(prose, at, figure[0])}...')")
     return out

@@ -26,6 +26,7 @@ from pathlib import Path
 
 from .errors import ProsimError
 from .files import write_text
+from .quick import quick
 
 FOLDER = Path(__file__).resolve().parent.parent / "lessons"
 CODE = re.compile(r"^([ \t]*)# BEGIN SOLUTION[^\n]*\n.*?^[ \t]*# END SOLUTION[^\n]*\n", re.S | re.M)
@@ -79,7 +80,8 @@ def read(path):
 
     notebook = jupytext.read(path, fmt="md:myst")
     if not any(cell.cell_type == "code" for cell in notebook.cells):
-        raise ProsimError(f"{path} has no code cells: is it MyST markdown, with ```{{code-cell}} python blocks?")
+        raise ProsimError(f"{path} has no code cells: is it MyST markdown, with "
+                          "```{code-cell} python blocks?")
     return notebook
 
 
@@ -165,3 +167,30 @@ def probe_wrong_answers(path, timeout: int = 600, notebook=None) -> list[dict]:
                     if cells[k][0] == "code":
                         run(cells[k][1], k)
     return results
+
+
+RUNTIME_ROW = re.compile(r"^(\| \d+ \| \[[^\]]*\]\((\d\d_\w+)\.md\) \|.*\| )([^|]*)( \|)$", re.M)
+TOTAL = re.compile(r"(one run of all \w+ with nothing else running,\n)[\d.]+ minutes in all")
+
+
+def write_runtimes(seconds: dict[str, float], readme: Path = FOLDER / "README.md") -> Path:
+    """Put each lesson's runtime (``seconds``: lesson stem -> seconds, every lesson's, from
+    one quick run) into the last column of ``readme``'s table, and their sum under it
+    (issue 25: the figures quoted come from a run that can be repeated)."""
+    readme = Path(readme)
+    if not quick():
+        raise ProsimError("the lessons' runtimes are those of quick mode: run with "
+                          "PROSIM_QUICK=1")
+    text = readme.read_text()
+    rows = {m.group(2) for m in RUNTIME_ROW.finditer(text)}
+    if rows != set(seconds):
+        raise ProsimError(f"{readme}'s table lists {sorted(rows)}, and the run gave "
+                          f"{sorted(seconds)}: run every lesson (no names) to write it")
+    text = RUNTIME_ROW.sub(lambda m: f"{m.group(1)}{seconds[m.group(2)]:.0f} s{m.group(4)}",
+                           text)
+    text, found = TOTAL.subn(lambda m: f"{m.group(1)}{sum(seconds.values()) / 60:.1f} "
+                                       "minutes in all", text)
+    if not found:
+        raise ProsimError(f"{readme} has no sentence '... one run of all ... with nothing "
+                          "else running,\\nN minutes in all' for the total")
+    return write_text(readme, text)

@@ -71,6 +71,28 @@ def test_readme_refuses_quick_figures_and_benches_it_does_not_quote():
         bench.run("scenes", readme=True)
 
 
+def test_readme_writes_the_table_and_keeps_what_its_run_printed(tmp_path, monkeypatch):
+    """The prose may quote a run's printed figures from docs/bench/NAME.txt
+    (prosim.lesson_figures); the table goes between its markers, the rest stays."""
+    readme = tmp_path / "README.md"
+    readme.write_text("Intro.\n<!-- table: prosim bench fake -->\nold\n<!-- end table -->\n"
+                      "After.\n")
+
+    def fake_run():
+        print("fake: 2258 patches in 1.5 s")
+        return [{"patches": 2258}]
+
+    monkeypatch.setitem(bench.README_TABLES, "fake", [
+        ("fake", fake_run, lambda records, seconds: f"| {records[0]['patches']} |\n")])
+    monkeypatch.delenv("PROSIM_QUICK", raising=False)
+    bench._into_readme("fake", quick=False, readme=readme)
+    assert readme.read_text() == ("Intro.\n<!-- table: prosim bench fake -->\n| 2258 |\n"
+                                  "<!-- end table -->\nAfter.\n")
+    kept = (tmp_path / "docs" / "bench" / "fake.txt").read_text().splitlines()
+    assert kept[0].startswith("# prosim bench fake --readme, ")
+    assert kept[1:] == ["fake: 2258 patches in 1.5 s"]
+
+
 def test_the_solvers_table_is_the_one_its_function_makes():
     import prosim.bench.solvers as solvers
 

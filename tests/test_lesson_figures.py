@@ -57,3 +57,42 @@ def test_the_report_quotes_the_figure_in_its_sentence(tmp_path):
     nbformat.write(notebook, path)
     [line] = unbacked_figures(nbformat.read(path, 4))
     assert line.startswith("15 ") and "converges in 15 steps" in line
+
+
+def test_a_readme_figure_is_backed_by_its_own_sections_code_tables_and_named_files(tmp_path):
+    from prosim.lesson_figures import unbacked_readme_figures
+
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "run.txt").write_text("room: 2258 patches; 21.4 s in all\n")
+    (tmp_path / "limits.py").write_text("MAX_PIXELS = 8_192\n")
+    readme = tmp_path / "README.md"
+    readme.write_text(
+        "# Title\n\n## Running\n\nIt meshes 2 258 patches in 21 s.\n"
+        "<!-- figures from: docs/run.txt -->\n\n"
+        "## Limits\n\nPictures are at most 8192 pixels, at `--patch-size 0.03` 0.03 of\n"
+        "a metre, as the table says: 41 070 patches. Name files in\n"
+        "`<!-- figures from: FILE -->` (in code: not a source).\n"
+        "<!-- figures from: limits.py -->\n\n"
+        "<!-- table: prosim bench scaling -->\n| n |\n|---|\n| 41 070 |\n<!-- end table -->\n\n"
+        "## Elsewhere\n\nIt meshes 2 258 patches (the first section's file backs only it).\n"
+        "```python\n# 9999 in a code block is no heading, and backs the block's section\n```\n")
+    [line] = unbacked_readme_figures(readme)
+    assert line.startswith("2 258 (in '## Elsewhere': '...## Elsewhere It meshes 2 258 patches")
+    (tmp_path / "docs" / "run.txt").write_text("room: 2258 patches; 22.6 s in all\n")
+    assert [u.split(" (")[0] for u in unbacked_readme_figures(readme)] == ["21", "2 258"]
+    (tmp_path / "docs" / "run.txt").unlink()
+    assert "docs/run.txt (in '## Running': named as the figures' source, and not there)" in \
+        unbacked_readme_figures(readme)
+
+
+def test_no_figure_in_the_readmes_prose_drifts_from_what_it_names():
+    """Every figure of the README's prose is one its section's code, bench tables or named
+    files (a bench's transcript in docs/bench/, a picture recipe's in docs/pictures/, the
+    source that sets a constant) give, or is named as from elsewhere."""
+    from prosim.lesson_figures import unbacked_readme_figures
+    from prosim.pictures import DOCS
+
+    unbacked = unbacked_readme_figures(DOCS.parent / "README.md")
+    assert not unbacked, ("README.md quotes figures nothing of their section gives (name "
+                          "the file in '<!-- figures from: ... -->', or the source in "
+                          "'<!-- not from this run: ... -->'):\n" + "\n".join(unbacked))

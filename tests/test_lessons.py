@@ -68,6 +68,27 @@ def test_every_student_copy_runs_up_to_its_first_check_and_fails_there(lesson, t
         f"the first failure is not the first exercise or its check:\n{failed.source}"
 
 
+def test_the_runtimes_go_into_the_lessons_readme_from_one_quick_run(tmp_path, monkeypatch):
+    from prosim.lessons import write_runtimes
+
+    readme = tmp_path / "README.md"
+    readme.write_text("| # | lesson | what | runtime |\n|---|---|---|---|\n"
+                      "| 1 | [A first image](01_first_image.md) | a b | 24 s |\n"
+                      "| 2 | [The equation](02_radiosity_equation.md) | c | 12 s |\n\n"
+                      "Runtimes: one run of all two with nothing else running,\n"
+                      "0.6 minutes in all.\n")
+    monkeypatch.setenv("PROSIM_QUICK", "1")
+    write_runtimes({"01_first_image": 21.4, "02_radiosity_equation": 9.6}, readme)
+    text = readme.read_text()
+    assert "| a b | 21 s |" in text and "| c | 10 s |" in text
+    assert "nothing else running,\n0.5 minutes in all." in text
+    with pytest.raises(ProsimError, match="run every lesson"):
+        write_runtimes({"01_first_image": 21.4}, readme)
+    monkeypatch.delenv("PROSIM_QUICK")
+    with pytest.raises(ProsimError, match="PROSIM_QUICK=1"):
+        write_runtimes({"01_first_image": 21.4, "02_radiosity_equation": 9.6}, readme)
+
+
 def test_student_copies_are_written_once_and_unmatched_markers_refused(tmp_path):
     written = write_student_copies(tmp_path)
     assert [p.name for p in written] == [p.name for p in lessons()]

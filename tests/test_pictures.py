@@ -17,12 +17,37 @@ def test_every_picture_in_docs_and_the_readme_has_a_recipe():
 
 
 def test_a_recipe_writes_its_picture_and_refuses_to_overwrite_it(tmp_path):
-    [written] = make_pictures(["room_preview"], tmp_path)
+    written, printed = make_pictures(["room_preview"], tmp_path)
     assert written == tmp_path / "room_preview.png" and written.stat().st_size > 10_000
+    assert printed == tmp_path / "pictures" / "room_preview.txt"
+    assert printed.read_text().startswith("# prosim pictures room_preview: prosim preview room")
     with pytest.raises(ProsimError, match="room_preview.png exists.*--force"):
         make_pictures(["room_preview"], tmp_path)
+    written.unlink()
+    with pytest.raises(ProsimError, match="room_preview.txt exists.*--force"):
+        make_pictures(["room_preview"], tmp_path)       # what it printed is not lost either
     make_pictures(["room_preview"], tmp_path, force=True)
-    assert [p.name for p in tmp_path.iterdir()] == ["room_preview.png"]   # no scratch left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pictures", "room_preview.png"]
+
+
+def test_what_a_run_recipe_prints_names_its_patches_and_seconds(tmp_path, monkeypatch):
+    """The README quotes a run's patches and seconds from docs/pictures/NAME.txt."""
+    import prosim.pictures as pictures
+
+    def fake_run(scene, out, progress, **settings):
+        out.mkdir(parents=True)
+        (out / "gouraud.png").write_bytes(b"png")
+        patches = type("P", (), {"n": 2258})()
+        return {"stages": {"patches": (1.25, None), "solve": (2.5, 10)},
+                "solution": type("S", (), {"patches": patches})()}
+
+    monkeypatch.setattr(pictures, "run", fake_run)
+    recipe = pictures.Recipe("fake", ("fake.png",), "prosim run fake", 0.1,
+                             pictures._run("fake", {"gouraud.png": "fake.png"}))
+    monkeypatch.setattr(pictures, "RECIPES", (recipe,))
+    make_pictures(["fake"], tmp_path)
+    assert (tmp_path / "pictures" / "fake.txt").read_text().splitlines()[1] == \
+        "fake: 2258 patches; stages patches 1.2 s, solve 2.5 s; 3.8 s in all"
 
 
 def test_an_unknown_recipe_is_named_with_the_known_ones():

@@ -71,6 +71,7 @@ def enclosure_factors(patches, groups):
 
 def test_concentric_spheres_as_the_two_surface_closed_form():
     patches = spheres([(0.5, True), (1.0, False)])
+    assert patches.n == 2 * 320                   # two icospheres of 320 triangles each
     matrix = enclosure_factors(patches, [["s0", "s1"]])
     t1, t2, e1, e2 = 1000.0, 400.0, 0.6, 0.3
     solved = exchange(patches, matrix, [Surface("s0", e1, temperature=t1),

@@ -18,7 +18,7 @@ from .formfactors import bench_formfactors
 from .fronts import fronts_table, readme_fronts
 from . import hierarchical
 from .hierarchical import bench_hierarchical
-from .readme import marked_block, replace_table
+from .readme import README, keep_transcript, marked_block, replace_table
 from .viewfactors import bench_viewfactors
 from .viewfactors import readme_table as viewfactors_table
 from .hierarchical import refuse_earlier_pictures as refuse_earlier_hierarchical
@@ -107,7 +107,7 @@ def machine() -> dict:
             "date": time.strftime("%Y-%m-%d %H:%M:%S %Z")}
 
 
-class _Tee:
+class Tee:
     """Writes to the terminal and keeps a copy (what each bench printed goes in the JSON)."""
 
     def __init__(self, stream):
@@ -151,7 +151,7 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     for name, bench in table.items():
         bench = writes.get(name, bench)
         print(f"\n===== prosim bench {name}", flush=True)
-        tee = _Tee(sys.stdout)
+        tee = Tee(sys.stdout)
         start = time.perf_counter()
         try:
             with contextlib.redirect_stdout(tee):
@@ -216,7 +216,11 @@ README_TABLES = {
     "compare": [("compare", readme_fronts, fronts_table)]}       # prosim compare --readme
 
 
-def _into_readme(what: str, quick: bool):
+def _into_readme(what: str, quick: bool, readme=None):
+    """Run what makes bench ``what``'s README tables, write each table between its markers
+    and keep what its run printed beside it (:func:`prosim.bench.readme.keep_transcript`);
+    ``readme`` another README than the checkout's (a test's)."""
+    readme = README if readme is None else readme
     if what not in README_TABLES:
         raise ProsimError(f"--readme: the README quotes no table of bench {what!r}; those "
                           f"it quotes: {', '.join(README_TABLES)}")
@@ -224,11 +228,18 @@ def _into_readme(what: str, quick: bool):
         raise ProsimError("--readme writes a full run's figures: leave out --quick and "
                           "PROSIM_QUICK")
     for marker, _, _ in README_TABLES[what]:
-        marked_block(marker)        # before minutes of work: the markers are there
+        marked_block(marker, readme)        # before minutes of work: the markers are there
+    import contextlib
+    import sys
+
+    command = "prosim compare --readme" if what == "compare" else f"prosim bench {what} --readme"
     records = []
     for marker, run_it, table in README_TABLES[what]:
         start = time.perf_counter()
-        records = run_it() if run_it is not None else benches()[what](quick=False)
-        path = replace_table(marker, table(records, time.perf_counter() - start))
-        print(f"wrote the {marker} table into {path}")
+        tee = Tee(sys.stdout)
+        with contextlib.redirect_stdout(tee):
+            records = run_it() if run_it is not None else benches()[what](quick=False)
+        path = replace_table(marker, table(records, time.perf_counter() - start), readme)
+        kept = keep_transcript(marker, tee.copy.getvalue(), command, readme)
+        print(f"wrote the {marker} table into {path}, and what its run printed into {kept}")
     return records

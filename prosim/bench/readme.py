@@ -12,6 +12,11 @@ there) and replaces what is between the markers with the table the bench's own
 ``readme_table(records, seconds)`` makes of what it just measured. Where the README quotes
 a section of a bench run at settings of its own (``hierarchical``'s shadows, marked
 ``hierarchical_shadows``), :data:`prosim.bench.README_TABLES` names that run.
+
+What the run printed is kept beside the README, in ``docs/bench/NAME.txt``
+(:func:`keep_transcript`): the README's prose may quote a figure of it, naming the file in
+a ``<!-- figures from: docs/bench/NAME.txt -->`` comment, and the drift test
+(:mod:`prosim.lesson_figures`) holds the figure against it.
 """
 from __future__ import annotations
 
@@ -79,3 +84,23 @@ def minutes(seconds: float) -> str:
     """2 min 5 s, or 48 s."""
     m, s = divmod(round(seconds), 60)
     return f"{m} min {s} s" if m else f"{s} s"
+
+
+def transcript(name: str, readme: Path = README) -> Path:
+    """Where the printed text of the run behind table ``name`` is kept."""
+    return Path(readme).parent / "docs" / "bench" / f"{name}.txt"
+
+
+def transcript_text(command: str, printed: str) -> str:
+    """What a run printed, under a first line that says which command printed it, and when
+    (docs/bench/ and docs/pictures/ keep such files)."""
+    import time
+
+    return f"# {command}, {time.strftime('%Y-%m-%d')}: what it printed\n" + printed
+
+
+def keep_transcript(name: str, printed: str, command: str, readme: Path = README) -> Path:
+    """Keep what the run behind table ``name`` printed, replacing the earlier run's."""
+    path = transcript(name, readme)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return write_text(path, transcript_text(command, printed))

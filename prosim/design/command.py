@@ -7,7 +7,7 @@ illuminance on a part (``--at-least desk=500``, lux) and a least uniformity, min
 material named by ``--vary``, and on the reflectance of each material named by
 ``--lighten``. The luminous flux is minimised, by each algorithm asked for; the report
 compares them (evaluations, seconds) and the pictures show the room before and after, at
-one exposure.
+one exposure: the exposure rule's (:mod:`prosim.render.exposure`) for the brighter of them.
 """
 from __future__ import annotations
 
@@ -19,9 +19,9 @@ from ..errors import ProsimError
 from ..files import FolderClaim, write_text
 from ..formfactors import form_factors, get_method
 from ..patches import make_patches
-from ..photometry import auto_exposure
 from ..records import Solution
 from ..render import render
+from ..render.exposure import view_exposure
 from ..scene.loader import load_scene
 from .differentiable import float64
 from .lighting import (DesignError, LightingModel, Variable, mean_over, optimise, part,
@@ -129,7 +129,9 @@ def design(scene_name, out=None, parts=(), at_least=(), uniform=(), vary=(), lig
             before, after = (np.asarray(model.radiosity(x)) for x in (model.start, best.x))
             figures = {label: _figures(model, x, named, areas) for label, x in
                        (("before", model.start), ("after", best.x))}
-        exposure = auto_exposure(patches, before)
+        # one exposure for both, the rule's for the brighter (prosim.render.exposure), so
+        # that neither picture shows its walls white and the change is seen as it is
+        exposure = min(view_exposure(patches, b) for b in (before, after))
         for label, b in (("before", before), ("after", after)):
             render(Solution(b, areas, "design", patches=patches),
                    filename=out / f"{label}.png", exposure=exposure)

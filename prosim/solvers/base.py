@@ -106,7 +106,7 @@ class Problem:
 # sweeps: hybrid and nishita to 1.034, raycast at 4 samples to 1.065, at 1 sample to 1.19, on
 # room, cornell_box, cube_in_cube and hollow_pyramid); above this, light is being made
 # (analytic, blind to occlusion, sums to 1.26 .. 2.16 on them)
-ROW_SUM_TOLERANCE = 0.25
+MAX_ROW_SUM = 1.25
 # what :func:`run` takes beside the solver's own knobs
 RUN_KNOBS = {"tol": Knob(1e-14, 1, why="the relative residual to reach; double precision "
                          "rounds below 1e-14"),
@@ -116,7 +116,7 @@ CHECK_ROWS = 1024           # rows checked at a time (no n x n temporaries)
 
 def check_factors(matrix: np.ndarray, what: str = "F") -> None:
     """A SolverError unless the (n, n) factors are finite, >= 0, and each row sums to at
-    most 1 + ROW_SUM_TOLERANCE (light leaving a patch cannot arrive more than whole); the
+    most MAX_ROW_SUM (light leaving a patch cannot arrive more than whole); the
     message names the first entry or row at fault and by how much."""
     worst, worst_row, over = 0.0, -1, 0
     for start in range(0, len(matrix), CHECK_ROWS):
@@ -128,12 +128,12 @@ def check_factors(matrix: np.ndarray, what: str = "F") -> None:
                               f"{block[i, j].item()!r}; form factors are finite and >= 0 "
                               "(recompute them, or check what built them)")
         sums = block.sum(axis=1)
-        over += int((sums > 1 + ROW_SUM_TOLERANCE).sum())
+        over += int((sums > MAX_ROW_SUM).sum())
         if sums.max() > worst:
             worst, worst_row = float(sums.max()), start + int(sums.argmax())
     if over:
         raise SolverError(f"form factors: row {worst_row} of {what} sums to {worst:.4g} ({over} "
-                          f"rows above 1 + {ROW_SUM_TOLERANCE}): more light arrives than "
+                          f"rows above {MAX_ROW_SUM}): more light arrives than "
                           "leaves, as when a method that ignores occlusion (analytic) meets an "
                           "occluded scene; use a method that sees occlusion, or check=False "
                           "to solve them anyway")

@@ -467,18 +467,18 @@ def test_unchecked_factors_are_solved_as_they_are():
 @pytest.mark.parametrize("name", sorted(prosim.formfactors.METHODS))
 def test_the_row_check_passes_every_method_that_sees_occlusion_and_stops_one_blind_to_it(name):
     """At the cheapest setting prosim compare sweeps, on a scene where a cube blocks: the
-    methods that see occlusion keep their rows within 1 + ROW_SUM_TOLERANCE, analytic does
+    methods that see occlusion keep their rows within MAX_ROW_SUM, analytic does
     not (light through the cube)."""
     from prosim.formfactors import METHODS
-    from prosim.solvers.base import ROW_SUM_TOLERANCE
+    from prosim.solvers.base import MAX_ROW_SUM
 
     patches = prosim.make_patches(prosim.load_scene("cube_in_cube"), max_edge=0.5)
     F = prosim.form_factors(patches, name, **METHODS[name].compare_quick_settings[0])
     if METHODS[name].handles_occlusion:
-        assert F.row_sums().max() <= 1 + ROW_SUM_TOLERANCE
+        assert F.row_sums().max() <= MAX_ROW_SUM
         solve(patches, F, "direct")
     else:
-        assert F.row_sums().max() > 1 + ROW_SUM_TOLERANCE
+        assert F.row_sums().max() > MAX_ROW_SUM
         with pytest.raises(SolverError, match="ignores occlusion"):
             solve(patches, F, "direct")
 
