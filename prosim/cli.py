@@ -11,6 +11,7 @@ from . import bench, pictures, site
 from .compare import compare
 from .design.command import design
 from .errors import ProsimError
+from .quick import quick as quick_mode
 from .files import npz_path, refuse_overwrite
 from .formfactors import form_factors, get_method
 from .helptext import main_epilog, run_epilog
@@ -137,6 +138,10 @@ def cmd_design(args):
 
 
 def cmd_lessons(args):
+    if args.readme and (args.action != "run" or args.names or not quick_mode()):
+        raise ProsimError("--readme writes every lesson's quick-mode runtime into "
+                          "lessons/README.md: give it to 'run', with no names and "
+                          "PROSIM_QUICK=1")
     if args.action == "copies":
         for path in write_student_copies(args.out or "lessons-student", force=args.force):
             print(f"wrote {path}")
@@ -145,8 +150,6 @@ def cmd_lessons(args):
         pages = site.build(args.out or "lessons-site", args.names, force=args.force)
         print(f"wrote {len(pages)} pages; open {pages[0]}")
         return
-    if args.readme and args.names:
-        raise ProsimError("--readme writes every lesson's runtime: give no names")
     seconds = {}
     for lesson in lessons():
         if not args.names or any(name in lesson.stem for name in args.names):

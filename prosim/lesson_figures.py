@@ -27,9 +27,14 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from .bench.readme import BLOCK          # a table a bench writes into the README
+
+# a number as the prose writes it: 10 082 (a space, or a thin or non-breaking one, between
+# thousands)
+THOUSANDS = r"\d{1,3}(?:[ \u00a0\u202f]\d{3})+"
 NUMBER = re.compile(
     r"(?<![\w.^_{\-−/])"                         # not inside a word, an exponent or a name
-    r"([-−]?(?:\d{1,3}(?:[ \u00a0\u202f]\d{3})+|\d+)(?:\.\d+)?(?:e[-−+]?\d+)?)"
+    r"([-−]?(?:" + THOUSANDS + r"|\d+)(?:\.\d+)?(?:e[-−+]?\d+)?)"
     r"(?![\w.]*\d)(?![\w(])"                     # not the start of a word or a call
     r"(\s?%)?")
 NOT_FIGURES = re.compile(
@@ -88,11 +93,8 @@ def _figures_at(markdown: str) -> list[tuple[int, tuple[str, float, float, bool,
 
 def _printed(notebook) -> tuple[list[tuple[float, bool]], list[tuple[float, bool]]]:
     """The numbers the run printed and the numbers in the code: (value, integer) each."""
-    def numbers(text):
-        return [(float(t.replace("−", "-")), not re.search(r"[.eE]", t))
-                for t in ANY_NUMBER.findall(text.replace("_", ""))]
-
     printed, sources = [], []
+    numbers = _numbers
     for cell in notebook.cells:
         if cell.cell_type != "code":
             continue
@@ -133,11 +135,12 @@ def unbacked_figures(notebook) -> list[str]:
 
 
 FIGURES_FROM = re.compile(r"<!--\s*figures from:(.*?)-->", re.S)
-BENCH_TABLE = re.compile(r"<!-- table: prosim .*?-->.*?<!-- end table -->", re.S)
 CODE = re.compile(r"```.*?```|`[^`\n]+(?:\n[^`\n]+)?`", re.S)
 HEADING = re.compile(r"^#{1,4} .*$", re.M)
-# a number as the README writes it: 10 082 (a thin space or a space between thousands)
-GROUPED = re.compile(r"[-−]?\d{1,3}(?:[ \u00a0\u202f]\d{3})+(?!\d)(?:\.\d+)?")
+GROUPED = re.compile(r"(?<![\d.])[-−]?" + THOUSANDS + r"(?!\d)(?:\.\d+)?")
+# what a kept transcript holds that is no figure: its first line (the command and the date)
+# and the scratch folders' names a run printed
+TRANSCRIPT_NOISE = re.compile(r"\A# [^\n]*: what it printed\n|/tmp/\S*")
 
 
 def _numbers(text: str) -> list[tuple[float, bool]]:
@@ -161,13 +164,13 @@ def _sections(markdown: str) -> list[tuple[str, str]]:
 def unbacked_readme_figures(readme: Path) -> list[str]:
     """The figures of the README's prose that nothing of their section backs: its code,
     its bench tables, the files it names as ``<!-- figures from: a, b -->`` (paths from
-    the README's folder). As "figure (section: '...context...')" lines; a named file that
-    is not there is reported too."""
+    the README's folder). As "figure (in '## heading': '...context...')" lines; a named
+    file that is not there is reported too."""
     readme = Path(readme)
     out = []
     for heading, section in _sections(readme.read_text()):
-        backing = _numbers(" ".join(BENCH_TABLE.findall(section)))
-        prose = BENCH_TABLE.sub(" ", section)
+        backing = _numbers(" ".join(m.group(0) for m in BLOCK.finditer(section)))
+        prose = BLOCK.sub(" ", section)
         backing += _numbers(" ".join(CODE.findall(prose)))
         for names in FIGURES_FROM.findall(CODE.sub(" ", prose)):     # not one in code
             for name in filter(None, (n.strip() for n in names.split(","))):
@@ -176,7 +179,7 @@ def unbacked_readme_figures(readme: Path) -> list[str]:
                     out.append(f"{name} (in {heading!r}: named as the figures' source, "
                                "and not there)")
                     continue
-                backing += _numbers(path.read_text())
+                backing += _numbers(TRANSCRIPT_NOISE.sub(" ", path.read_text()))
         for at, figure in _figures_at(prose):
             if not any(_backs(figure, n) for n in backing):
                 out.append(f"{figure[0]} (in {heading!r}: "

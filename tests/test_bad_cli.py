@@ -70,6 +70,9 @@ CASES = [
     ("design --at-least floor=nan --out {tmp}/d", "--at-least 'floor=nan': 'nan' is not"),
     ("design --uniformity floor=-1 --out {tmp}/d", "--uniformity 'floor=-1': '-1' is not"),
     ("design --at-least floor --out {tmp}/d", "--at-least 'floor' must look like part=value"),
+    # lessons: --readme writes every lesson's quick runtime, so it runs them all
+    ("lessons run 01 --readme", "give it to 'run', with no names and PROSIM_QUICK=1"),
+    ("lessons copies --readme --out {tmp}/c", "give it to 'run', with no names"),
 ]
 
 
@@ -95,3 +98,13 @@ def test_a_bad_option_is_one_line_naming_it_before_any_work(argv, message, tmp_p
 
 def test_the_door_holds_many_bad_options():
     assert len(CASES) >= 50
+
+
+def test_lessons_readme_outside_quick_mode_is_refused_before_any_lesson_runs(monkeypatch,
+                                                                             capsys):
+    import prosim.cli as cli
+
+    monkeypatch.delenv("PROSIM_QUICK", raising=False)
+    monkeypatch.setattr(cli, "execute", lambda *a, **k: pytest.fail("a lesson ran"))
+    assert main(["lessons", "run", "--readme"]) == 2
+    assert "PROSIM_QUICK=1" in capsys.readouterr().err

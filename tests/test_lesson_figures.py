@@ -44,6 +44,13 @@ def test_a_figure_is_backed_at_its_own_precision_in_any_of_the_usual_forms():
     assert unbacked("A ratio of 0.37.", "ratio 37\n") == ["0.37"]         # unless a percent
 
 
+def test_numbers_in_thousands_are_read_whole_and_only_where_they_start():
+    from prosim.lesson_figures import _numbers
+
+    found = {value for value, _ in _numbers("10 082 cells, 0.125 250 and 12345 678")}
+    assert 10082 in found and 125250 not in found and 345678 not in found
+
+
 def test_a_figure_from_elsewhere_is_named_with_its_source():
     prose = ("Hanrahan's table gives 59 % and 0.25.\n"
              "<!-- not from this run: 59 %, 0.25 (Hanrahan et al. 1991, table 1) -->")
@@ -63,7 +70,9 @@ def test_a_readme_figure_is_backed_by_its_own_sections_code_tables_and_named_fil
     from prosim.lesson_figures import unbacked_readme_figures
 
     (tmp_path / "docs").mkdir()
-    (tmp_path / "docs" / "run.txt").write_text("room: 2258 patches; 21.4 s in all\n")
+    (tmp_path / "docs" / "run.txt").write_text(
+        "# prosim pictures room: prosim run room, 2026-12-25: what it printed\n"
+        "room: 2258 patches; 21.4 s in all; pictures in /tmp/tmp4k2j91/\n")
     (tmp_path / "limits.py").write_text("MAX_PIXELS = 8_192\n")
     readme = tmp_path / "README.md"
     readme.write_text(
@@ -78,6 +87,11 @@ def test_a_readme_figure_is_backed_by_its_own_sections_code_tables_and_named_fil
         "```python\n# 9999 in a code block is no heading, and backs the block's section\n```\n")
     [line] = unbacked_readme_figures(readme)
     assert line.startswith("2 258 (in '## Elsewhere': '...## Elsewhere It meshes 2 258 patches")
+    # the transcript's first line and its scratch folders' names back nothing
+    readme.write_text(readme.read_text().replace("in 21 s.", "in 21 s, 25 days, 91 "
+                                                 "times."))
+    assert [u.split(" (")[0] for u in unbacked_readme_figures(readme)] == ["25", "91", "2 258"]
+    readme.write_text(readme.read_text().replace("in 21 s, 25 days, 91 times.", "in 21 s."))
     (tmp_path / "docs" / "run.txt").write_text("room: 2258 patches; 22.6 s in all\n")
     assert [u.split(" (")[0] for u in unbacked_readme_figures(readme)] == ["21", "2 258"]
     (tmp_path / "docs" / "run.txt").unlink()

@@ -50,6 +50,13 @@ def test_what_a_run_recipe_prints_names_its_patches_and_seconds(tmp_path, monkey
         "fake: 2258 patches; stages patches 1.2 s, solve 2.5 s; 3.8 s in all"
 
 
+def test_the_design_recipe_runs_the_readmes_example():
+    from prosim.pictures import DESIGN_COMMAND
+
+    readme = " ".join((DOCS.parent / "README.md").read_text().split())
+    assert f"`{DESIGN_COMMAND}`" in readme
+
+
 def test_an_unknown_recipe_is_named_with_the_known_ones():
     with pytest.raises(ProsimError, match="no picture recipe matches.*room_preview"):
         chosen(["kitchen"])

@@ -108,7 +108,8 @@ def machine() -> dict:
 
 
 class Tee:
-    """Writes to the terminal and keeps a copy (what each bench printed goes in the JSON)."""
+    """Writes to the terminal and keeps a copy: what a bench printed, for bench.json and
+    docs/bench/, and what a picture recipe printed, for docs/pictures/."""
 
     def __init__(self, stream):
         import io
@@ -239,7 +240,9 @@ def _into_readme(what: str, quick: bool, readme=None):
         tee = Tee(sys.stdout)
         with contextlib.redirect_stdout(tee):
             records = run_it() if run_it is not None else benches()[what](quick=False)
-        path = replace_table(marker, table(records, time.perf_counter() - start), readme)
+        seconds = time.perf_counter() - start
+        # what the run printed first: a table that fails to format loses none of its figures
         kept = keep_transcript(marker, tee.copy.getvalue(), command, readme)
+        path = replace_table(marker, table(records, seconds), readme)
         print(f"wrote the {marker} table into {path}, and what its run printed into {kept}")
     return records
