@@ -51,7 +51,7 @@ def solve(patches: Patches, form_factors: FormFactors | None = None, solver="gau
     keep_states : bool
         Keep every step's radiosities (for animations).
     check : bool
-        Check the form factors first: finite, >= 0, rows summing to at most 1 + 0.25
+        Check the form factors first: finite, >= 0, rows summing to at most MAX_ROW_SUM, 1.25
         (:func:`prosim.solvers.base.check_factors`); False skips the O(n^2) pass, and solves
         factors that break it (an unoccluded method in an occluded scene, on purpose).
     """

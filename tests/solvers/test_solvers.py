@@ -443,7 +443,7 @@ def _with_matrix(F, matrix):
     (lambda m: m.__setitem__((3, 7), np.nan), r"F\[3, 7\] is nan"),
     (lambda m: m.__setitem__((5, 2), np.inf), r"F\[5, 2\] is inf"),
     (lambda m: m.__setitem__((4, 1), -0.2), r"F\[4, 1\] is -0.2"),
-    (lambda m: m.__imul__(2.0), r"row \d+ of F sums to 2 \(24 rows above 1 \+ 0.25\)"),
+    (lambda m: m.__imul__(2.0), r"row \d+ of F sums to 2 \(24 rows above 1.25\)"),
     (lambda m: m[6].__imul__(1.3), r"row 6 of F sums to 1.3 \(1 rows above"),
 ])
 @pytest.mark.parametrize("name", ["direct", "jacobi"])
