@@ -30,8 +30,8 @@ LAYERS = [
     ("adaptive", "hierarchical", "thermal"),
     ("render",),
     ("trade", "design", "compare", "export"),
-    ("bench", "run", "lessons", "lesson_figures"),
-    ("helptext", "site", "pictures"),
+    ("bench", "run", "lessons"),
+    ("helptext", "site", "pictures", "lesson_figures"),   # the README's figures: benches' tables
     ("cli",),
     ("prosim",),            # the package itself: the public API, re-exported
 ]
