@@ -11,13 +11,13 @@ from . import bench, pictures, site
 from .compare import compare
 from .design.command import design
 from .errors import ProsimError
-from .quick import quick as quick_mode
 from .files import npz_path, refuse_overwrite
 from .formfactors import form_factors, get_method
 from .helptext import main_epilog, run_epilog
 from .interrupts import EXIT_STATUS, Terminated, stopping_on_signals
 from .lessons import execute, lessons, write_runtimes, write_student_copies
 from .patches import make_patches
+from .quick import quick as quick_mode
 from .render.preview import preview
 from .render.views import check_picture
 from .report import scene_summary

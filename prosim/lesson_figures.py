@@ -94,15 +94,14 @@ def _figures_at(markdown: str) -> list[tuple[int, tuple[str, float, float, bool,
 def _printed(notebook) -> tuple[list[tuple[float, bool]], list[tuple[float, bool]]]:
     """The numbers the run printed and the numbers in the code: (value, integer) each."""
     printed, sources = [], []
-    numbers = _numbers
     for cell in notebook.cells:
         if cell.cell_type != "code":
             continue
-        sources += numbers(cell.source)
+        sources += _numbers(cell.source)
         for out in cell.get("outputs", []):
             text = out.get("text", "") if out.get("output_type") == "stream" else \
                 out.get("data", {}).get("text/plain", "")
-            printed += numbers(text if isinstance(text, str) else "".join(text))
+            printed += _numbers(text if isinstance(text, str) else "".join(text))
     return printed, sources
 
 

@@ -11,9 +11,7 @@ before any work), so nothing is overwritten by surprise.
 """
 from __future__ import annotations
 
-import contextlib
 import shutil
-import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -194,13 +192,12 @@ def make_pictures(names=(), out=DOCS, force: bool = False) -> list[Path]:
         print(f"{recipe.name}: {recipe.how} (about {recipe.minutes:g} min)", flush=True)
         # each recipe writes into a scratch folder first: a failed one leaves the old files
         with tempfile.TemporaryDirectory(dir=out) as scratch:
-            tee = Tee(sys.stdout)
-            with contextlib.redirect_stdout(tee):
+            with Tee.printing() as said:
                 recipe.make(Path(scratch))
             kept = Path(scratch) / printed(recipe.name)
             kept.parent.mkdir()
             write_text(kept, transcript_text(f"prosim pictures {recipe.name}: {recipe.how}",
-                                             tee.copy.getvalue()))
+                                             said.getvalue()))
             (out / printed(recipe.name)).parent.mkdir(exist_ok=True)
             for name in (*recipe.files, printed(recipe.name)):
                 (Path(scratch) / name).replace(out / name)

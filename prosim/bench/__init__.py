@@ -1,9 +1,11 @@
 """Benchmarks: they print figures (medians over repeats); tests never assert a time."""
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
 import statistics
+import sys
 import time
 
 from ..errors import ProsimError
@@ -122,6 +124,15 @@ class Tee:
     def flush(self):
         self.stream.flush()
 
+    @staticmethod
+    @contextlib.contextmanager
+    def printing():
+        """Within it, what is printed goes to the terminal as always and into the StringIO
+        it yields."""
+        tee = Tee(sys.stdout)
+        with contextlib.redirect_stdout(tee):
+            yield tee.copy
+
 
 def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool = False,
         readme: bool = False):
@@ -132,8 +143,6 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     in the README made again from what it measured (:mod:`prosim.bench.readme`)."""
     if readme:
         return _into_readme(what, quick)
-    import contextlib
-    import sys
     from pathlib import Path
 
     table = benches()
@@ -152,17 +161,16 @@ def run(what: str = "all", quick: bool = False, out="prosim-bench", force: bool 
     for name, bench in table.items():
         bench = writes.get(name, bench)
         print(f"\n===== prosim bench {name}", flush=True)
-        tee = Tee(sys.stdout)
         start = time.perf_counter()
         try:
-            with contextlib.redirect_stdout(tee):
+            with Tee.printing() as printed:
                 figures = bench(quick=quick)
             entry = {"figures": figures}
         except ProsimError as exc:          # an optional extra that is not installed
             print(f"skipped: {exc}", flush=True)
             entry = {"skipped": str(exc)}
         record["benches"][name] = {"seconds": time.perf_counter() - start, **entry,
-                                   "printed": tee.copy.getvalue()}
+                                   "printed": printed.getvalue()}
     out.mkdir(parents=True, exist_ok=True)
     write_text(out / "bench.json", to_json(record))
     pictures = plot_all(record, out)
@@ -230,19 +238,15 @@ def _into_readme(what: str, quick: bool, readme=None):
                           "PROSIM_QUICK")
     for marker, _, _ in README_TABLES[what]:
         marked_block(marker, readme)        # before minutes of work: the markers are there
-    import contextlib
-    import sys
-
     command = "prosim compare --readme" if what == "compare" else f"prosim bench {what} --readme"
     records = []
     for marker, run_it, table in README_TABLES[what]:
         start = time.perf_counter()
-        tee = Tee(sys.stdout)
-        with contextlib.redirect_stdout(tee):
+        with Tee.printing() as printed:
             records = run_it() if run_it is not None else benches()[what](quick=False)
         seconds = time.perf_counter() - start
         # what the run printed first: a table that fails to format loses none of its figures
-        kept = keep_transcript(marker, tee.copy.getvalue(), command, readme)
+        kept = keep_transcript(marker, printed.getvalue(), command, readme)
         path = replace_table(marker, table(records, seconds), readme)
         print(f"wrote the {marker} table into {path}, and what its run printed into {kept}")
     return records

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import re
 import textwrap
+import time
 from pathlib import Path
 
 from ..errors import ProsimError
@@ -94,8 +95,6 @@ def transcript(name: str, readme: Path = README) -> Path:
 def transcript_text(command: str, printed: str) -> str:
     """What a run printed, under a first line that says which command printed it, and when
     (docs/bench/ and docs/pictures/ keep such files)."""
-    import time
-
     return f"# {command}, {time.strftime('%Y-%m-%d')}: what it printed\n" + printed
 
 
